@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from fractions import Fraction as F
 
+import math
+
 import numpy as np
 import pytest
 
@@ -165,13 +167,27 @@ def test_fresh_state_has_no_species_drift():
 def test_heavy_cold_species_without_initial_drift_bias():
     """zeta = 1e-3: the heavy species' T_2 = 1.4e-3 T_b. A mean velocity drawn at T_b would add
     ~ T_b / N_2 to T_2 for ~ 10^3 tau_c, longer than the run (+3.5 % at N = 2e5, 20 sigma).
-    Left: the stationary finite-N part, ~ T_1 / (N_2 T_2) = 1e-3 here."""
+
+    Left, and allowed for: the stationary finite-N part. The heavy species' mean velocity
+    is a slow mode holding ~ T_1 / N_2 (a relative bias b = T_1 / (N_2 T_2) = 1.06e-3 here,
+    measured +1.0e-3 +- 0.8e-3 over seeds 1-6), and it relaxes more slowly than a run lasts,
+    so the batch means do not see its fluctuation, whose size is that of its mean (a
+    Gaussian mode's energy: std = sqrt(2) mean): over seeds 1-6 the batch errors put T_2 at
+    +0.5 to +3.5 of them from the theory, and another random stream put two seeds at +8.
+    T_2 is therefore compared with T_2 (1 + b) within 4 sigma of the batch error and that
+    fluctuation together; the drift this guards against would be > 17 of those sigma.
+    """
     from granmix.simulation import SimulationSettings, simulate
 
     model = Model.binary(m1=1.0, m2=1e3, p=0.5, r=0.5, friction=0.05, bath_temperature=1.0,
                          tau_c=1.0)
-    ds = simulate(model, SimulationSettings(n_particles=200_000, seed=3, batches=10, moments_order=4))
+    n = 200_000
+    ds = simulate(model, SimulationSettings(n_particles=n, seed=3, batches=10, moments_order=4))
     theory = temperatures(model)
-    for a in range(2):
-        value, error = float(ds.temperature[a]), float(ds.temperature_error[a])
-        assert abs(value - theory[a]) < 4 * error, (a, value, error, theory[a])
+    value, error = float(ds.temperature[0]), float(ds.temperature_error[0])
+    assert abs(value - theory[0]) < 4 * error, (value, error, theory[0])
+    value, error = float(ds.temperature[1]), float(ds.temperature_error[1])
+    finite_n = theory[0] / (n / 2)  # b T_2, the slow mode's mean energy
+    spread = math.hypot(error, math.sqrt(2) * finite_n)
+    assert abs(value - theory[1] - finite_n) < 4 * spread, (value, error, theory[1], finite_n)
+    assert spread < 0.002 * theory[1]  # the drift of +3.5 % would be > 17 spreads
