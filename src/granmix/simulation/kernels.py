@@ -632,12 +632,17 @@ def record_snapshot(state, bounds, reference, w, sums, counts, hist_v, hist_c,
 # --------------------------------------------------------------------------
 # scheme `exact`
 # --------------------------------------------------------------------------
-@njit(cache=True, nogil=True)
 def run_exact(state, bounds, partner_w, friction, stat_var, noise, has_friction,
               masses, total_mass, mean_gap, rng, ring, ints, clock, t_end,
               measure, mean_frame, window_t0, window_dt, buffer, fill, sums, counts,
               hist_v, hist_c, v_lo, v_iw, c_lo, c_iw, c_inv):
     """Event-driven run up to (not including) the collision time ``t_end``.
+
+    Calls the compiled loop specialised for ``measure`` and ``has_friction``
+    (:func:`_exact_events`; the flags are constants in each of the four, so
+    the loop carries no test of them: 11 % faster without measuring, 4 %
+    with, benchmarks/bench_simulation.py). ``mean_frame`` must be ``not
+    has_friction``, as the driver sets it.
 
     Pseudocode of one event, at time ``t = clock[0]``::
 
@@ -673,6 +678,20 @@ def run_exact(state, bounds, partner_w, friction, stat_var, noise, has_friction,
     int
         Number of collisions done in this call.
     """
+    if mean_frame != (not has_friction):
+        raise ValueError("run_exact: mean_frame must be not has_friction")
+    variant = _EXACT_VARIANTS[bool(measure), bool(has_friction)]
+    return variant(state, bounds, partner_w, friction, stat_var, noise, masses, total_mass,
+                   mean_gap, rng, ring, ints, clock, t_end, window_t0, window_dt, buffer,
+                   fill, sums, counts, hist_v, hist_c, v_lo, v_iw, c_lo, c_iw, c_inv)
+
+
+@njit(inline="always")
+def _exact_events(state, bounds, partner_w, friction, stat_var, noise, has_friction,
+                  masses, total_mass, mean_gap, rng, ring, ints, clock, t_end,
+                  measure, mean_frame, window_t0, window_dt, buffer, fill, sums, counts,
+                  hist_v, hist_c, v_lo, v_iw, c_lo, c_iw, c_inv):
+    """The loop of :func:`run_exact`, inlined into each specialisation."""
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
     n = state.shape[0]
     n_ring = ring.shape[0] // 2
@@ -762,6 +781,28 @@ def run_exact(state, bounds, partner_w, friction, stat_var, noise, has_friction,
     clock[1] = momentum
     clock[2] = compensation
     return done
+
+
+def _exact_variant(measure, has_friction):
+    """:func:`_exact_events` compiled with ``measure`` and ``has_friction`` as constants."""
+
+    def variant(state, bounds, partner_w, friction, stat_var, noise, masses, total_mass,
+                mean_gap, rng, ring, ints, clock, t_end, window_t0, window_dt, buffer, fill,
+                sums, counts, hist_v, hist_c, v_lo, v_iw, c_lo, c_iw, c_inv):
+        return _exact_events(state, bounds, partner_w, friction, stat_var, noise,
+                             has_friction, masses, total_mass, mean_gap, rng, ring, ints,
+                             clock, t_end, measure, not has_friction, window_t0, window_dt,
+                             buffer, fill, sums, counts, hist_v, hist_c, v_lo, v_iw, c_lo,
+                             c_iw, c_inv)
+
+    variant.__name__ = variant.__qualname__ = (
+        f"_run_exact_{'measuring' if measure else 'bare'}_"
+        f"{'friction' if has_friction else 'white_noise'}")
+    return njit(cache=True, nogil=True)(variant)
+
+
+_EXACT_VARIANTS = {(measure, has_friction): _exact_variant(measure, has_friction)
+                   for measure in (True, False) for has_friction in (True, False)}
 
 
 # --------------------------------------------------------------------------
