@@ -168,26 +168,29 @@ def test_heavy_cold_species_without_initial_drift_bias():
     """zeta = 1e-3: the heavy species' T_2 = 1.4e-3 T_b. A mean velocity drawn at T_b would add
     ~ T_b / N_2 to T_2 for ~ 10^3 tau_c, longer than the run (+3.5 % at N = 2e5, 20 sigma).
 
-    Left, and allowed for: the stationary finite-N part. The heavy species' mean velocity
-    is a slow mode holding ~ T_1 / N_2 (a relative bias b = T_1 / (N_2 T_2) = 1.06e-3 here,
-    measured +1.0e-3 +- 0.8e-3 over seeds 1-6), and it relaxes more slowly than a run lasts,
-    so the batch means do not see its fluctuation, whose size is that of its mean (a
-    Gaussian mode's energy: std = sqrt(2) mean): over seeds 1-6 the batch errors put T_2 at
-    +0.5 to +3.5 of them from the theory, and another random stream put two seeds at +8.
-    T_2 is therefore compared with T_2 (1 + b) within 4 sigma of the batch error and that
-    fluctuation together; the drift this guards against would be > 17 of those sigma.
+    Left, and allowed for: the finite system's own excess, exact from
+    :func:`granmix.theory.finite_size_temperatures` (+0.072 % here, its total momentum
+    coming to equipartition with the bath). That mode relaxes more slowly than a run
+    lasts, so the batch means do not see its fluctuation, whose size is that of its mean
+    (a Gaussian mode's energy: std = sqrt(2) mean): T_2 is compared with the exact finite-N
+    value within 4 sigma of the batch error and that fluctuation together; the drift this
+    guards against would be > 20 of those sigma.
     """
-    from granmix.simulation import SimulationSettings, simulate
+    from granmix.simulation import Run, SimulationSettings, simulate
+    from granmix.theory import finite_size_temperatures
 
     model = Model.binary(m1=1.0, m2=1e3, p=0.5, r=0.5, friction=0.05, bath_temperature=1.0,
                          tau_c=1.0)
-    n = 200_000
-    ds = simulate(model, SimulationSettings(n_particles=n, seed=3, batches=10, moments_order=4))
+    settings = SimulationSettings(n_particles=200_000, seed=3, batches=10, moments_order=4)
+    ds = simulate(model, settings)
+    run = Run(model, settings)
     theory = temperatures(model)
+    finite = finite_size_temperatures(model, run.counts_per_species,
+                                      window=(run.t_equilibrate, run.t_end),
+                                      initial_temperatures=[1.0, 1.0])
     value, error = float(ds.temperature[0]), float(ds.temperature_error[0])
-    assert abs(value - theory[0]) < 4 * error, (value, error, theory[0])
+    assert abs(value - finite[0]) < 4 * error, (value, error, finite[0])
     value, error = float(ds.temperature[1]), float(ds.temperature_error[1])
-    finite_n = theory[0] / (n / 2)  # b T_2, the slow mode's mean energy
-    spread = math.hypot(error, math.sqrt(2) * finite_n)
-    assert abs(value - theory[1] - finite_n) < 4 * spread, (value, error, theory[1], finite_n)
-    assert spread < 0.002 * theory[1]  # the drift of +3.5 % would be > 17 spreads
+    spread = math.hypot(error, math.sqrt(2) * (finite[1] - theory[1]))
+    assert abs(value - finite[1]) < 4 * spread, (value, error, finite[1], theory[1])
+    assert spread < 0.0017 * theory[1]  # the drift of +3.5 % would be > 20 spreads

@@ -57,6 +57,52 @@ def test_simulate_json_and_show(tmp_path, config, capsys):
     assert json.loads(capsys.readouterr().out)["temperatures"] == result["temperatures"]
 
 
+HEAVY_CONFIG = """\
+[mixture]
+masses = [1.0, 1000.0]
+fractions = [0.5, 0.5]
+restitution = 0.5
+[bath]
+friction = 0.05
+temperature = 1.0
+[collisions]
+tau_c = 1.0
+[simulation]
+n_particles = 200
+seed = 1
+replicas = 16
+moments_order = 4
+"""
+
+
+def test_show_gives_the_exact_temperatures_of_the_finite_system(tmp_path, capsys):
+    """A heavy species at N = 200: 70 % above the N -> infinity theory; the exact value
+    for these N particles over the run's window is printed and sent beside it."""
+    from granmix.simulation.driver import model_from_description
+    from granmix.theory import finite_size_temperatures
+
+    config = tmp_path / "heavy.toml"
+    config.write_text(HEAVY_CONFIG)
+    out = tmp_path / "heavy.nc"
+    assert main(["simulate", str(config), "--out", str(out), "--json", "--quiet"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    finite = result["theory"]["finite_size_temperatures"]
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        model = model_from_description(json.loads(ds.attrs["model"]))
+        start = float(ds.attrs["t_equilibrate"])
+        expected = finite_size_temperatures(
+            model, [100, 100], window=(start, start + float(ds.attrs["t_run_measured"])),
+            initial_temperatures=[1.0, 1.0])
+    assert finite == pytest.approx(list(expected), rel=1e-12)
+    assert finite[1] > 1.5 * result["theory"]["temperatures"][1]
+    assert main(["show", str(out)]) == 0
+    rows = [line.split() for line in capsys.readouterr().out.splitlines()
+            if line.startswith("T_a(N)")]
+    assert [row[1] for row in rows] == ["1", "2"]
+    assert float(rows[1][6]) == pytest.approx(
+        (result["temperatures"][1][0] - finite[1]) / result["temperatures"][1][1], abs=0.06)
+
+
 def test_existing_output_refused_before_work(tmp_path, config, capsys):
     out = tmp_path / "run.nc"
     out.write_text("precious")

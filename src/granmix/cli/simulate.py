@@ -9,6 +9,8 @@ import signal
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import GranmixError, NoStationaryStateError, OutputError, ParameterError
 from .common import add_model_arguments, model_from_args
 
@@ -64,7 +66,23 @@ def _settings_from_config(config, args):
     return settings
 
 
-def _theory(model, order: int) -> dict | None:
+def _finite_size(model, ds) -> list[float] | None:
+    """The exact temperatures of this run's N particles over its measuring window
+    (a fresh start only: an earlier run's final state has its own history)."""
+    from ..theory import finite_size_temperatures
+
+    settings = json.loads(ds.attrs.get("settings", "{}"))
+    if "initial_temperatures" not in ds.attrs or settings.get("initial_state"):
+        return None
+    start = float(ds.attrs["t_equilibrate"])
+    window = (start, start + float(ds.attrs["t_run_measured"]))
+    counts = np.atleast_1d(ds.attrs["species_counts"]).astype(np.int64)
+    initial = np.atleast_1d(ds.attrs["initial_temperatures"]).astype(float)
+    return [float(t) for t in finite_size_temperatures(
+        model, counts, window=window, initial_temperatures=initial)]
+
+
+def _theory(model, order: int, ds=None) -> dict | None:
     """The exact theory's values for the summary, or None where none exists."""
     from ..theory import sonine_coefficients, stationary_moments, temperature_ratio, temperatures
 
@@ -80,6 +98,9 @@ def _theory(model, order: int) -> dict | None:
     }
     if model.n_species == 2:
         out["temperature_ratio"] = float(temperature_ratio(model))
+    finite = _finite_size(model, ds) if ds is not None else None
+    if finite is not None:
+        out["finite_size_temperatures"] = finite
     return out
 
 
@@ -103,7 +124,7 @@ def summary(ds) -> dict:
     if "temperature_ratio" in ds:
         out["temperature_ratio"] = pair(ds.temperature_ratio, ds.temperature_ratio_error)
     model = model_from_description(json.loads(ds.attrs["model"]))
-    out["theory"] = _theory(model, int(ds.order.values[-1]))
+    out["theory"] = _theory(model, int(ds.order.values[-1]), ds)
     out["run"] = {key: _plain_attr(ds.attrs[key]) for key in (
         "scheme", "seed", "n_particles", "replicas", "t_equilibrate", "t_run_measured",
         "n_collisions", "wall_time", "n_batches", "complete") if key in ds.attrs}
@@ -154,6 +175,10 @@ def table(ds) -> str:
     for a in range(S):
         rows.append(["T_a", str(a + 1), *_cell(info["temperatures"][a],
                                                theory["temperatures"][a] if theory else None)])
+    finite = theory.get("finite_size_temperatures") if theory else None
+    if finite is not None:
+        for a in range(S):
+            rows.append(["T_a(N)", str(a + 1), *_cell(info["temperatures"][a], finite[a])])
     if "temperature_ratio" in info:
         rows.append(["T1/T2", "", *_cell(info["temperature_ratio"],
                                          theory.get("temperature_ratio") if theory else None)])
@@ -174,6 +199,9 @@ def table(ds) -> str:
     if info["theory"] and "error" in info["theory"]:
         lines.append(f"theory: {info['theory']['error']}")
     lines.append("z = (simulation - theory) / error; errors: jackknife over batches")
+    if finite is not None:
+        lines.append("theory: N -> infinity (the paper's), except T_a(N): exact for these "
+                     "N particles over this run's window (their mean velocities are slow modes)")
     if not all(all(row) for row in info["moment_errors_reliable"] + info["sonine_errors_reliable"]):
         lines.append(f"* error not reliable: it rests on fewer than {RELIABLE_EFFECTIVE_SAMPLES:.0f} "
                      "effective samples of the tail (a longer run, or a lower moments_order)")

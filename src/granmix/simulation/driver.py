@@ -757,6 +757,9 @@ class Run:
             "n_particles": s.n_particles,
             "replicas": s.replicas,
             "species_counts": self.counts_per_species,
+            # the Gaussian start (each species' mean velocity removed), for the exact
+            # finite-N theory of a run (granmix.theory.finite_size_temperatures)
+            "initial_temperatures": self._initial_thermal_speeds() ** 2 * self.masses,
             "t_equilibrate": self.t_equilibrate,
             "t_run_measured": W * self.window_dt,
             "sample_every": self.window_dt,

@@ -11,6 +11,7 @@ from .distributions import (
     sonine_convergence,
     stationary_distribution,
 )
+from .finite_size import finite_size_temperatures, pair_moment_equations
 from .moments import (
     ARITHMETICS,
     gaussian_moments,
@@ -38,11 +39,13 @@ __all__ = [
     "TailParameters",
     "decay_lengths",
     "exact_distribution",
+    "finite_size_temperatures",
     "gaussian_moments",
     "global_temperature",
     "hierarchy_matrix",
     "moment_evolution",
     "moment_generating_function",
+    "pair_moment_equations",
     "relaxation_time",
     "rescaled_distribution",
     "sonine_coefficients",

@@ -1,0 +1,229 @@
+"""Exact second moments of a system of N particles (beyond the paper's N -> infinity).
+
+The paper's theory is that of an infinite system. A simulation has N
+particles, and two of them are correlated: a collision conserves momentum,
+so it leaves ``<v_i v_j> != 0``, of order 1/N, and the mean velocity of each
+species is a collective mode (the total momentum with friction comes to
+equipartition with the bath, ``sum_a N_a m_a <V^2> = T_b``, at the slow rate
+``N Gamma / sum_a N_a m_a``). For scalar Maxwell molecules in a linear bath
+the second moments of the N-particle process close exactly. With the
+collision rule of :mod:`granmix.model` (``v_i' = (1 - w_ab) v_i + w_ab v_j``,
+``w_ab = 1 - own_weight[a][b]``), every unordered pair colliding at the rate
+``lambda = 1 / ((N - 1) tau_c)``, and the bath
+``dv = -Gamma_a v dt + sqrt(2 D_a) dW``, the unknowns
+
+    P_a  = <v_i^2>      (i of species a),
+    R_ab = <v_i v_j>    (i of species a, j != i of species b),
+
+obey ``dx/dt = A x + c`` (:func:`pair_moment_equations`)::
+
+    dP_a/dt  = -2 Gamma_a P_a + 2 D_a
+               + lambda sum_c n_c [((1 - w_ac)^2 - 1) P_a + 2 w_ac (1 - w_ac) R_ac + w_ac^2 P_c]
+    dR_ab/dt = -(Gamma_a + Gamma_b) R_ab
+               + lambda [(1 - w_ab) w_ba P_a + ((1 - w_ab)(1 - w_ba) + w_ab w_ba - 1) R_ab
+                         + w_ab (1 - w_ba) P_b]                       (i meets j)
+               - lambda sum_c k_c [w_ac (R_ab - R_cb) + w_bc (R_ab - R_ac)]  (i or j meets k)
+
+with ``n_c = N_c - [a = c]`` partners of species c, ``k_c = N_c - [a = c] - [b = c]``
+third particles. A simulation measures ``m_a P_a`` (with friction) or, about
+the centre of mass (friction = 0), ``m_a <(v_i - V)^2>``, both linear in x.
+As N -> infinity, R -> 0 and P_a -> the paper's ``T_a / m_a`` (tested);
+elastic collisions with friction give ``T_a = T_b`` at every N.
+Units: temperatures in energy, times in the model's time unit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.linalg import expm
+
+from ..errors import ParameterError
+from ..model import Model
+
+__all__ = ["finite_size_temperatures", "pair_moment_equations"]
+
+
+def _counts(model: Model, counts) -> np.ndarray:
+    values = np.asarray(counts)
+    if (values.shape != (model.n_species,) or not np.issubdtype(values.dtype, np.integer)
+            or (values < 0).any() or values.sum() < 2):
+        raise ParameterError(
+            f"counts = {list(np.ravel(counts))}: expected {model.n_species} particle numbers "
+            f"(integers >= 0, one per species, at least 2 particles in all)")
+    return values.astype(float)
+
+
+def _labels(n_species: int) -> list[tuple]:
+    return ([("P", a) for a in range(n_species)]
+            + [("R", a, b) for a in range(n_species) for b in range(a, n_species)])
+
+
+def pair_moment_equations(model: Model, counts: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """The linear equations ``dx/dt = A x + c`` of the N-particle second moments.
+
+    Parameters
+    ----------
+    model : Model
+    counts : sequence of int
+        Particles of each species.
+
+    Returns
+    -------
+    A : ndarray, shape (n, n)
+        1/time; ``n = S + S (S + 1) / 2``, x ordered as ``P_1..P_S`` then
+        ``R_ab`` for ``a <= b`` (row-major), velocities squared.
+    c : ndarray, shape (n,)
+        The bath's input ``2 D_a`` (velocity^2 / time) on the ``P_a`` rows.
+    """
+    n = _counts(model, counts)
+    m = model.as_float()
+    species = range(m.n_species)
+    rate = 1.0 / ((n.sum() - 1.0) * m.tau_c)
+    w = np.asarray(m.partner_weight, dtype=float)
+    friction = np.asarray(m.species_friction, dtype=float)
+    noise = np.asarray(m.species_noise, dtype=float)
+    labels = _labels(m.n_species)
+    row = {label: k for k, label in enumerate(labels)}
+
+    def r(a, b):
+        return row["R", min(a, b), max(a, b)]
+
+    a_matrix = np.zeros((len(labels), len(labels)))
+    c = np.zeros(len(labels))
+    for a in species:
+        p = row["P", a]
+        a_matrix[p, p] -= 2.0 * friction[a]
+        c[p] = 2.0 * noise[a]
+        for s in species:
+            partners = n[s] - (a == s)
+            a_matrix[p, p] += rate * partners * ((1.0 - w[a, s]) ** 2 - 1.0)
+            a_matrix[p, r(a, s)] += rate * partners * 2.0 * w[a, s] * (1.0 - w[a, s])
+            a_matrix[p, row["P", s]] += rate * partners * w[a, s] ** 2
+    for a in species:
+        for b in species:
+            if b < a:
+                continue
+            q = r(a, b)
+            a_matrix[q, q] -= friction[a] + friction[b]
+            # i (species a) and j (species b) collide with each other
+            a_matrix[q, row["P", a]] += rate * (1.0 - w[a, b]) * w[b, a]
+            a_matrix[q, q] += rate * ((1.0 - w[a, b]) * (1.0 - w[b, a]) + w[a, b] * w[b, a] - 1.0)
+            a_matrix[q, row["P", b]] += rate * w[a, b] * (1.0 - w[b, a])
+            # i or j collides with a third particle of species s
+            for s in species:
+                third = n[s] - (a == s) - (b == s)
+                a_matrix[q, q] -= rate * third * (w[a, s] + w[b, s])
+                a_matrix[q, r(s, b)] += rate * third * w[a, s]
+                a_matrix[q, r(a, s)] += rate * third * w[b, s]
+    return a_matrix, c
+
+
+def _observed(model: Model, n: np.ndarray, x: np.ndarray, centre_of_mass: bool) -> np.ndarray:
+    """The measured temperatures ``m_a P_a`` or ``m_a <(v_i - V)^2>`` from x."""
+    m = model.as_float()
+    species = range(m.n_species)
+    masses = np.asarray(m.masses, dtype=float)
+    row = {label: k for k, label in enumerate(_labels(m.n_species))}
+    p = np.array([x[row["P", a]] for a in species])
+    r = np.array([[x[row["R", min(a, b), max(a, b)]] for b in species] for a in species])
+    if not centre_of_mass:
+        out = masses * p
+    else:
+        total = float(np.dot(n, masses))
+        # <V^2> and <v_i V> of the centre-of-mass velocity V = sum_k m_k v_k / total
+        v2 = sum(masses[a] * masses[b] * n[a] * ((a == b) * p[a] + (n[b] - (a == b)) * r[a, b])
+                 for a in species for b in species) / total**2
+        out = np.array([
+            masses[a] * (p[a] - 2.0 * (masses[a] * p[a] + sum(
+                masses[b] * (n[b] - (a == b)) * r[a, b] for b in species)) / total + v2)
+            for a in species])
+    return np.where(n > 0, out, np.nan)
+
+
+def _fresh_state(model: Model, n: np.ndarray, temperatures) -> np.ndarray:
+    """x of independent Gaussians at ``temperatures``, each species' mean velocity removed
+    (how ``granmix simulate`` starts): ``P_a = s_a^2 (1 - 1/N_a)``, ``R_aa = -s_a^2 / N_a``."""
+    m = model.as_float()
+    t = np.asarray(temperatures, dtype=float)
+    if t.shape != (m.n_species,) or not np.all(np.isfinite(t)) or (t < 0).any():
+        raise ParameterError(
+            f"initial_temperatures = {list(np.ravel(temperatures))}: expected "
+            f"{m.n_species} temperatures >= 0")
+    row = {label: k for k, label in enumerate(_labels(m.n_species))}
+    x = np.zeros(len(row))
+    for a in range(m.n_species):
+        if n[a] > 0:
+            variance = t[a] / m.masses[a]
+            x[row["P", a]] = variance * (1.0 - 1.0 / n[a])
+            x[row["R", a, a]] = -variance / n[a]
+    return x
+
+
+def finite_size_temperatures(model: Model, counts: Sequence[int], *,
+                             window: tuple[float, float] | None = None,
+                             initial_temperatures: Sequence[float] | None = None,
+                             centre_of_mass: bool | None = None) -> np.ndarray:
+    """Exact temperatures of a system of ``counts`` particles, as a simulation measures them.
+
+    Parameters
+    ----------
+    model : Model
+    counts : sequence of int
+        Particles of each species (a species with 0 gets NaN).
+    window : (t_start, t_end), optional
+        Average over this time window of a system started at t = 0 from
+        Gaussians at ``initial_temperatures`` with every species' mean
+        velocity removed (as ``granmix simulate`` starts; its ``t_equilibrate``
+        and end of run). Default: the stationary values.
+    initial_temperatures : sequence of float
+        Needed with ``window``.
+    centre_of_mass : bool, optional
+        Velocities about the centre of mass. Default: when the friction is
+        0, where the total momentum diffuses and only this frame is
+        stationary (the simulation's frame then).
+
+    Returns
+    -------
+    ndarray, shape (n_species,)
+        ``T_a`` (energy) of a finite system; ``temperatures(model)`` is the limit N -> infinity.
+    """
+    n = _counts(model, counts)
+    a_matrix, c = pair_moment_equations(model, counts)
+    friction = model.as_float().bath.friction
+    if centre_of_mass is None:
+        centre_of_mass = friction == 0
+    if window is None:
+        if friction > 0:
+            x = np.linalg.solve(a_matrix, -c)
+        elif not centre_of_mass:
+            raise ParameterError(
+                "friction = 0: the total momentum diffuses, so the laboratory frame has no "
+                "stationary state; use centre_of_mass=True or give a window")
+        else:
+            # Galilean invariance: A e = 0 for e = (1, ..., 1) (a shift of every velocity);
+            # x = x_p + g t e, with g such that g e - c lies in the range of A
+            left = np.linalg.svd(a_matrix.T)[2][-1]  # left null vector: left @ A = 0
+            e = np.ones(len(c))
+            growth = float(left @ c) / float(left @ e)
+            x = np.linalg.lstsq(a_matrix, growth * e - c, rcond=None)[0]
+        return _observed(model, n, x, centre_of_mass)
+    t_start, t_end = (float(t) for t in window)
+    if not 0.0 <= t_start < t_end < np.inf:
+        raise ParameterError(f"window = {window}: expected 0 <= t_start < t_end < inf")
+    if initial_temperatures is None:
+        raise ParameterError("window given: initial_temperatures are needed too")
+    size = len(c)
+    # (x, 1) evolves by [[A, c], [0, 0]]; (int x, x, 1) by the block below: the state at
+    # t_start, then its integral over the window (not a difference of two integrals from 0)
+    affine = np.zeros((size + 1, size + 1))
+    affine[:size, :size] = a_matrix
+    affine[:size, -1] = c
+    start = expm(affine * t_start) @ np.append(_fresh_state(model, n, initial_temperatures), 1.0)
+    block = np.zeros((2 * size + 1, 2 * size + 1))
+    block[:size, size:2 * size] = np.eye(size)
+    block[size:, size:] = affine
+    span = t_end - t_start
+    integral = (expm(block * span) @ np.concatenate([np.zeros(size), start]))[:size]
+    return _observed(model, n, integral / span, centre_of_mass)
