@@ -25,14 +25,17 @@ Collision (paper Eq. ``collision``), with the partner weights
 
 .. math:: v_i' = v_i - w_{ab} (v_i - v_j), \\qquad v_j' = v_j + w_{ba} (v_i - v_j).
 
-Cost (issue 3, benchmarks/bench_simulation.py)
-    About 60 cycles per pair collision without measuring (N = 1e5): the two
-    exact OU updates as one 2-wide vector computation (:func:`_ou_pair`,
-    inlined expm1 and sqrt, about 23 cycles, much of it latency), the two
-    ziggurat normals (about 12), the exponential waiting time (about 6) and
-    the pair (one 64-bit draw). libm's ``expm1`` was a call per particle that
-    spilled every register; the ziggurats' rare paths are calls, so that
-    the event loop stays small.
+Cost (issue 3, benchmarks/bench_simulation.py and bench_exact_floor.py)
+    About 20 ns (50 cycles) per pair collision without measuring at N = 1e5:
+    the event itself -- the two rows' loads and stores, the two exact OU
+    updates as one 2-wide vector computation (:func:`_ou_pair`, inlined
+    expm1 and sqrt) and the collision -- takes about 11.5 ns with every
+    random number read from arrays, and the generator (two ziggurat normals,
+    an exponential waiting time, one 64-bit draw for the pair) the rest.
+    Measuring adds about 7 ns (two samples). libm's ``expm1`` was a call per
+    particle that spilled every register; the ziggurats' rare paths are
+    calls, so that the event loop stays small; the loop is compiled once per
+    value of ``measure`` and ``has_friction`` (:func:`run_exact`).
 
 Measurement
     Each measured velocity ``x`` (about the tracked centre-of-mass velocity
