@@ -96,8 +96,9 @@ def test_show_gives_the_exact_temperatures_of_the_finite_system(tmp_path, capsys
     assert finite == pytest.approx(list(expected), rel=1e-12)
     assert finite[1] > 1.5 * result["theory"]["temperatures"][1]
     assert main(["show", str(out)]) == 0
-    rows = [line.split() for line in capsys.readouterr().out.splitlines()
-            if line.startswith("T_a(N)")]
+    text = capsys.readouterr().out
+    assert "note: at N = 200 the finite system's temperatures differ" in text
+    rows = [line.split() for line in text.splitlines() if line.startswith("T_a(N)")]
     assert [row[1] for row in rows] == ["1", "2"]
     assert float(rows[1][6]) == pytest.approx(
         (result["temperatures"][1][0] - finite[1]) / result["temperatures"][1][1], abs=0.06)

@@ -202,6 +202,12 @@ def table(ds) -> str:
     if finite is not None:
         lines.append("theory: N -> infinity (the paper's), except T_a(N): exact for these "
                      "N particles over this run's window (their mean velocities are slow modes)")
+        excess = [f / t - 1 for f, t in zip(finite, theory["temperatures"]) if t > 0]
+        largest = max(excess, key=abs, default=0.0)
+        if abs(largest) > 0.01:
+            lines.append(f"note: at N = {run.get('n_particles')} the finite system's temperatures "
+                         f"differ from the N -> infinity theory by up to {100 * largest:+.2g} %: "
+                         "compare with T_a(N), or use more particles")
     if not all(all(row) for row in info["moment_errors_reliable"] + info["sonine_errors_reliable"]):
         lines.append(f"* error not reliable: it rests on fewer than {RELIABLE_EFFECTIVE_SAMPLES:.0f} "
                      "effective samples of the tail (a longer run, or a lower moments_order)")
