@@ -56,7 +56,22 @@ def test_table_is_readable(capsys, config):
     assert "temperature ratio T1/T2 = 0.9" in text and "a_4" in text and "mu_8" in text
 
 
+def test_particles_adds_the_exact_finite_system(capsys, config):
+    from granmix.config import load_config, model_from_config
+    from granmix.theory import finite_size_temperatures
+
+    out = run_json(capsys, str(config), "--particles", "101")
+    finite = out["finite_size"]
+    assert finite["counts"] == [51, 50] and finite["frame"] == "laboratory"
+    expected = finite_size_temperatures(model_from_config(load_config(config)), [51, 50])
+    assert finite["temperatures"] == pytest.approx(list(expected), rel=1e-12)
+    assert finite["temperatures"][0] > 1.005 * out["temperatures"][0]  # +0.95 %
+    assert main(["theory", str(config), "--particles", "101"]) == 0
+    assert "T_a at N = 101" in capsys.readouterr().out
+
+
 @pytest.mark.parametrize("argv, message", [
+    (["--particles", "1"], "--particles 1: expected a number of particles >= 2"),
     (["--restitution", "1.5"], "restitution[0][0] = 1.5: must lie in [0, 1]"),
     (["--order", "7"], "order = 7: expected an even integer"),
     (["--friction", "0", "--noise", "0.1", "--restitution", "1"], "no stationary state"),

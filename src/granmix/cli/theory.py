@@ -21,6 +21,9 @@ def register(subparsers) -> None:
                         help="highest moment order (even, >= 2); default 8 or [theory] order")
     parser.add_argument("--exact", action="store_true",
                         help="exact rational arithmetic; fractions printed as strings such as '9/10'")
+    parser.add_argument("--particles", type=int, default=None, metavar="N",
+                        help="also the exact stationary temperatures of a system of N particles "
+                             "(species counts as granmix simulate assigns them)")
     parser.add_argument("--json", action="store_true", help="print a JSON object instead of a table")
     parser.set_defaults(func=run)
 
@@ -55,6 +58,19 @@ def theory_summary(model, order: int, *, exact: bool) -> dict:
     return summary
 
 
+def finite_size_summary(model, n_particles: int) -> dict:
+    """The stationary temperatures of ``n_particles`` particles (``--particles``)."""
+    from ..simulation.driver import species_counts
+    from ..theory import finite_size_temperatures
+
+    if isinstance(n_particles, bool) or n_particles < 2:
+        raise ParameterError(f"--particles {n_particles!r}: expected a number of particles >= 2")
+    counts = species_counts(model.as_float().fractions, n_particles)
+    return {"n_particles": n_particles, "counts": [int(n) for n in counts],
+            "frame": "centre of mass" if model.as_float().bath.friction == 0 else "laboratory",
+            "temperatures": [float(t) for t in finite_size_temperatures(model, counts)]}
+
+
 def _table(model, summary: dict, order: int) -> str:
     lines = []
     p = summary["parameters"]
@@ -68,6 +84,10 @@ def _table(model, summary: dict, order: int) -> str:
         ["fraction x_a", *p["fractions"]],
         ["temperature T_a", *summary["temperatures"]],
     ]
+    finite = summary.get("finite_size")
+    if finite is not None:
+        rows.append([f"T_a at N = {finite['n_particles']}",
+                     *[t if t == t else "n/a" for t in finite["temperatures"]]])
     for n in range(2, order + 1, 2):
         rows.append([f"mu_{n}", *[summary["moments"][a][n] for a in range(model.n_species)]])
     for n in range(2, order // 2 + 1):
@@ -80,6 +100,10 @@ def _table(model, summary: dict, order: int) -> str:
     lines.append(f"global temperature T_g = {summary['global_temperature']}")
     if "temperature_ratio" in summary:
         lines.append(f"temperature ratio T1/T2 = {summary['temperature_ratio']}")
+    if finite is not None:
+        lines.append(f"T_a at N: exact for {finite['n_particles']} particles "
+                     f"({', '.join(map(str, finite['counts']))} per species, "
+                     f"{finite['frame']} frame; the rest is N -> infinity)")
     tau = summary["relaxation_time"]
     lines.append(f"temperature relaxation time tau = {tau:.6g}" if math.isfinite(tau) else
                  "temperature relaxation time tau = inf")
@@ -93,6 +117,8 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"order = {order!r}: expected an even integer >= 2")
     exact = args.exact or config.get("theory", {}).get("arithmetic") == "exact"
     summary = theory_summary(model, order, exact=exact)
+    if args.particles is not None:
+        summary["finite_size"] = finite_size_summary(model, args.particles)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
