@@ -10,7 +10,13 @@ import pytest
 
 from granmix import Bath, Mixture, Model
 from granmix.errors import ParameterError
-from granmix.theory import finite_size_temperatures, pair_moment_equations, temperatures
+from granmix.theory import (
+    finite_size_moments,
+    finite_size_temperatures,
+    pair_moment_equations,
+    stationary_moments,
+    temperatures,
+)
 
 PAPER = Model.binary(m1=1, m2=F(1, 2), p=F(1, 2), r=F(1, 2), friction=F(1, 200),
                      bath_temperature=1, tau_c=25)
@@ -106,6 +112,54 @@ def test_bad_arguments_are_refused():
 
 
 # --------------------------------------------------------------------------
+# every even order (products of distinct particles' powers)
+# --------------------------------------------------------------------------
+@pytest.mark.parametrize("counts", [[1, 1], [2, 3], [20, 30]])
+def test_second_order_is_the_pair_equations(counts):
+    """The generic products at order 2 are the P_a, R_ab of pair_moment_equations."""
+    masses = np.array([1.0, 0.5])
+    np.testing.assert_allclose(finite_size_moments(PAPER, counts, 2)[:, 0] * masses,
+                               finite_size_temperatures(PAPER, counts), rtol=1e-12)
+    window = dict(window=(3.0, 40.0), initial_temperatures=[0.3, 2.0])
+    np.testing.assert_allclose(finite_size_moments(PAPER, counts, 4, **window)[:, 0] * masses,
+                               finite_size_temperatures(PAPER, counts, **window), rtol=1e-10)
+
+
+@pytest.mark.parametrize("model", [PAPER, HEAVY], ids=["paper", "heavy"])
+def test_infinite_system_has_the_papers_moments(model):
+    exact = finite_size_moments(model, [10**14, 10**14], 8)
+    np.testing.assert_allclose(exact, stationary_moments(model, 8)[:, 2::2], rtol=1e-9)
+
+
+@pytest.mark.parametrize("counts", [[1, 1], [2, 3], [9, 4]])
+def test_elastic_collisions_keep_maxwellian_moments_at_any_n(counts):
+    """r = 1 with friction: the product of Maxwellians at T_b is stationary for every N."""
+    model = Model.binary(m1=1.0, m2=0.3, p=0.3, r=1.0, friction=0.1, bath_temperature=2.0,
+                         tau_c=1.0)
+    exact = finite_size_moments(model, counts, 8)
+    for a, mass in enumerate([1.0, 0.3]):
+        np.testing.assert_allclose(exact[a], [(2.0 / mass) ** k * [1, 3, 15, 105][k - 1]
+                                              for k in range(1, 5)], rtol=1e-11)
+
+
+def test_identical_species_have_one_species_moments():
+    model = Model.binary(m1=1.0, m2=1.0, p=0.3, r=0.4, friction=0.2, bath_temperature=1.0,
+                         tau_c=2.0)
+    one = finite_size_moments(one_species(0.4, 0.2, 0.2, 2.0), [10], 6)
+    np.testing.assert_allclose(finite_size_moments(model, [3, 7], 6), np.vstack([one, one]),
+                               rtol=1e-11)
+
+
+def test_moments_need_friction_and_an_even_order():
+    with pytest.raises(ParameterError, match="friction = 0"):
+        finite_size_moments(HEAVY_WHITE, [2, 2], 4)
+    with pytest.raises(ParameterError, match="order = 5"):
+        finite_size_moments(PAPER, [2, 2], 5)
+    with pytest.raises(ParameterError, match="at most 8"):
+        finite_size_moments(PAPER, [2, 2], 10, window=(0, 1), initial_temperatures=[1, 1])
+
+
+# --------------------------------------------------------------------------
 # the simulation at small N: many short independent runs, their mean against the
 # exact finite-N value over the same window, within 4 standard errors of that mean
 # --------------------------------------------------------------------------
@@ -127,10 +181,17 @@ def test_simulation_at_small_n_agrees_with_the_exact_finite_system(name, model, 
     infinite = np.array(temperatures(model), dtype=float)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        measured = np.array([simulate(model, settings.replace(seed=seed)).temperature.values
-                             for seed in range(seeds)])
+        runs = [simulate(model, settings.replace(seed=seed)) for seed in range(seeds)]
+    measured = np.array([ds.temperature.values for ds in runs])
     mean = measured.mean(axis=0)
     error = measured.std(axis=0, ddof=1) / np.sqrt(seeds)
     assert np.all(np.abs(mean - exact) < 4 * error), (mean, error, exact)
     # the test can tell: the N -> infinity theory is off by more than 8 errors somewhere
     assert np.max(np.abs(mean - infinite) / error) > 8, (mean, error, infinite)
+    if model.bath.friction > 0:  # mu_4 too (finite_size_moments: laboratory frame)
+        exact_mu4 = finite_size_moments(model, run.counts_per_species, 4,
+                                        window=(run.t_equilibrate, run.t_end),
+                                        initial_temperatures=initial)[:, 1]
+        mu4 = np.array([ds.moment.values[:, 1] for ds in runs])
+        mean, error = mu4.mean(axis=0), mu4.std(axis=0, ddof=1) / np.sqrt(seeds)
+        assert np.all(np.abs(mean - exact_mu4) < 4 * error), (mean, error, exact_mu4)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -75,33 +76,38 @@ moments_order = 4
 """
 
 
-def test_show_gives_the_exact_temperatures_of_the_finite_system(tmp_path, capsys):
-    """A heavy species at N = 200: 70 % above the N -> infinity theory; the exact value
-    for these N particles over the run's window is printed and sent beside it."""
+def test_show_gives_the_exact_values_of_the_finite_system(tmp_path, capsys):
+    """A heavy species at N = 200: T_2 70 % and mu_4 150 % above the N -> infinity theory;
+    the exact values for these N particles over the run's window are printed beside it
+    (the agreement itself is tested over independent runs in tests/test_finite_size.py)."""
     from granmix.simulation.driver import model_from_description
-    from granmix.theory import finite_size_temperatures
+    from granmix.theory import finite_size_moments, finite_size_temperatures
 
     config = tmp_path / "heavy.toml"
     config.write_text(HEAVY_CONFIG)
     out = tmp_path / "heavy.nc"
     assert main(["simulate", str(config), "--out", str(out), "--json", "--quiet"]) == 0
     result = json.loads(capsys.readouterr().out)
-    finite = result["theory"]["finite_size_temperatures"]
+    finite = result["theory"]["finite_size"]
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         model = model_from_description(json.loads(ds.attrs["model"]))
         start = float(ds.attrs["t_equilibrate"])
-        expected = finite_size_temperatures(
-            model, [100, 100], window=(start, start + float(ds.attrs["t_run_measured"])),
-            initial_temperatures=[1.0, 1.0])
-    assert finite == pytest.approx(list(expected), rel=1e-12)
-    assert finite[1] > 1.5 * result["theory"]["temperatures"][1]
+        window = (start, start + float(ds.attrs["t_run_measured"]))
+    expected = finite_size_temperatures(model, [100, 100], window=window,
+                                        initial_temperatures=[1.0, 1.0])
+    assert finite["temperatures"] == pytest.approx(list(expected), rel=1e-12)
+    moments = finite_size_moments(model, [100, 100], 4, window=window,
+                                  initial_temperatures=[1.0, 1.0])
+    np.testing.assert_allclose(finite["moments"], moments, rtol=1e-12)
+    assert finite["temperatures"][1] > 1.5 * result["theory"]["temperatures"][1]
+    assert len(finite["sonine"][0]) == 1  # a_2 (moments_order = 4)
     assert main(["show", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "note: at N = 200 the finite system's temperatures differ" in text
-    rows = [line.split() for line in text.splitlines() if line.startswith("T_a(N)")]
-    assert [row[1] for row in rows] == ["1", "2"]
-    assert float(rows[1][6]) == pytest.approx(
-        (result["temperatures"][1][0] - finite[1]) / result["temperatures"][1][1], abs=0.06)
+    assert "theory at N" in text and "note: at N = 200 the finite system's temperatures" in text
+    row = next(row for row in map(str.split, text.splitlines()) if row[:2] == ["T_a", "2"])
+    assert float(row[-1]) == pytest.approx(
+        (result["temperatures"][1][0] - finite["temperatures"][1])
+        / result["temperatures"][1][1], abs=0.06)
 
 
 def test_existing_output_refused_before_work(tmp_path, config, capsys):

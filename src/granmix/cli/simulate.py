@@ -66,10 +66,12 @@ def _settings_from_config(config, args):
     return settings
 
 
-def _finite_size(model, ds) -> list[float] | None:
-    """The exact temperatures of this run's N particles over its measuring window
-    (a fresh start only: an earlier run's final state has its own history)."""
-    from ..theory import finite_size_temperatures
+def _finite_size(model, ds, order: int) -> dict | None:
+    """The exact values for this run's N particles over its measuring window: the
+    temperatures, and with friction the moments and Sonine coefficients to order
+    <= 8 (a fresh start only: an earlier run's final state has its own history)."""
+    from ..theory import finite_size_moments, finite_size_temperatures, sonine_coefficients
+    from ..theory.finite_size import WINDOW_ORDER
 
     settings = json.loads(ds.attrs.get("settings", "{}"))
     if "initial_temperatures" not in ds.attrs or settings.get("initial_state"):
@@ -78,8 +80,19 @@ def _finite_size(model, ds) -> list[float] | None:
     window = (start, start + float(ds.attrs["t_run_measured"]))
     counts = np.atleast_1d(ds.attrs["species_counts"]).astype(np.int64)
     initial = np.atleast_1d(ds.attrs["initial_temperatures"]).astype(float)
-    return [float(t) for t in finite_size_temperatures(
-        model, counts, window=window, initial_temperatures=initial)]
+    out = {"temperatures": [float(t) for t in finite_size_temperatures(
+        model, counts, window=window, initial_temperatures=initial)]}
+    if model.n_species == 2:
+        out["temperature_ratio"] = out["temperatures"][0] / out["temperatures"][1]
+    top = min(order, WINDOW_ORDER)
+    if model.as_float().bath.friction > 0 and top >= 4:
+        moments = finite_size_moments(model, counts, top, window=window,
+                                      initial_temperatures=initial)
+        out["moments"] = [[float(x) for x in row] for row in moments]
+        rows = [[1.0, 0.0, *[x for mu in row for x in (mu, 0.0)]][:top + 1] for row in moments]
+        out["sonine"] = [[float(a) for a in sonine_coefficients(row, top // 2)[2:]]
+                         for row in rows]
+    return out
 
 
 def _theory(model, order: int, ds=None) -> dict | None:
@@ -98,9 +111,9 @@ def _theory(model, order: int, ds=None) -> dict | None:
     }
     if model.n_species == 2:
         out["temperature_ratio"] = float(temperature_ratio(model))
-    finite = _finite_size(model, ds) if ds is not None else None
+    finite = _finite_size(model, ds, order) if ds is not None else None
     if finite is not None:
-        out["finite_size_temperatures"] = finite
+        out["finite_size"] = finite
     return out
 
 
@@ -170,44 +183,56 @@ def table(ds) -> str:
         f"{run.get('n_collisions')} collisions in {run.get('wall_time'):.3g} s, "
         f"{run.get('n_batches')} batches" + ("" if run.get("complete", 1) else " (PARTIAL)"),
     ]
-    rows = [["", "species", "simulation", "theory", "z"]]
+    finite = theory.get("finite_size") if theory else None
+    rows = [["", "species", "simulation", "theory", "z"]
+            + (["theory at N", "z(N)"] if finite else [])]
+
+    def add(label, a, value_error, infinite, at_n, reliable=True):
+        row = [label, a, *_cell(value_error, infinite, reliable)]
+        if finite:
+            row += _cell(value_error, at_n, reliable)[1:] if at_n is not None else ["", ""]
+        rows.append(row)
+
+    def at_n(key, a, k=None):
+        if not finite or key not in finite:
+            return None
+        value = finite[key] if a is None else finite[key][a]
+        return value if k is None else (value[k] if k < len(value) else None)
+
     S = len(info["temperatures"])
     for a in range(S):
-        rows.append(["T_a", str(a + 1), *_cell(info["temperatures"][a],
-                                               theory["temperatures"][a] if theory else None)])
-    finite = theory.get("finite_size_temperatures") if theory else None
-    if finite is not None:
-        for a in range(S):
-            rows.append(["T_a(N)", str(a + 1), *_cell(info["temperatures"][a], finite[a])])
+        add("T_a", str(a + 1), info["temperatures"][a],
+            theory["temperatures"][a] if theory else None, at_n("temperatures", a))
     if "temperature_ratio" in info:
-        rows.append(["T1/T2", "", *_cell(info["temperature_ratio"],
-                                         theory.get("temperature_ratio") if theory else None)])
+        add("T1/T2", "", info["temperature_ratio"],
+            theory.get("temperature_ratio") if theory else None, at_n("temperature_ratio", None))
     for k, n in enumerate(info["moment_orders"]):
         for a in range(S):
-            rows.append([f"mu_{n}", str(a + 1), *_cell(
-                info["moments"][a][k], theory["moments"][a][k] if theory else None,
-                info["moment_errors_reliable"][a][k])])
+            add(f"mu_{n}", str(a + 1), info["moments"][a][k],
+                theory["moments"][a][k] if theory else None, at_n("moments", a, k),
+                info["moment_errors_reliable"][a][k])
     for k, n in enumerate(info["sonine_orders"]):
         for a in range(S):
-            rows.append([f"a_{n}", str(a + 1), *_cell(
-                info["sonine"][a][k], theory["sonine"][a][k] if theory else None,
-                info["sonine_errors_reliable"][a][k])])
-    widths = [max(len(row[i]) for row in rows) for i in range(5)]
+            add(f"a_{n}", str(a + 1), info["sonine"][a][k],
+                theory["sonine"][a][k] if theory else None, at_n("sonine", a, k),
+                info["sonine_errors_reliable"][a][k])
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     for row in rows:
         lines.append("  ".join(cell.ljust(w) if i < 2 else cell.rjust(w)
-                               for i, (cell, w) in enumerate(zip(row, widths))))
+                               for i, (cell, w) in enumerate(zip(row, widths))).rstrip())
     if info["theory"] and "error" in info["theory"]:
         lines.append(f"theory: {info['theory']['error']}")
     lines.append("z = (simulation - theory) / error; errors: jackknife over batches")
-    if finite is not None:
-        lines.append("theory: N -> infinity (the paper's), except T_a(N): exact for these "
-                     "N particles over this run's window (their mean velocities are slow modes)")
-        excess = [f / t - 1 for f, t in zip(finite, theory["temperatures"]) if t > 0]
+    if finite:
+        lines.append("theory: N -> infinity (the paper's); theory at N: exact for these N "
+                     "particles over this run's window (moments to order 8, with friction)")
+        excess = [f / t - 1 for f, t in zip(finite["temperatures"], theory["temperatures"])
+                  if t > 0]
         largest = max(excess, key=abs, default=0.0)
         if abs(largest) > 0.01:
             lines.append(f"note: at N = {run.get('n_particles')} the finite system's temperatures "
                          f"differ from the N -> infinity theory by up to {100 * largest:+.2g} %: "
-                         "compare with T_a(N), or use more particles")
+                         "compare with the theory at N, or use more particles")
     if not all(all(row) for row in info["moment_errors_reliable"] + info["sonine_errors_reliable"]):
         lines.append(f"* error not reliable: it rests on fewer than {RELIABLE_EFFECTIVE_SAMPLES:.0f} "
                      "effective samples of the tail (a longer run, or a lower moments_order)")

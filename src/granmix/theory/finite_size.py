@@ -29,6 +29,11 @@ third particles. A simulation measures ``m_a P_a`` (with friction) or, about
 the centre of mass (friction = 0), ``m_a <(v_i - V)^2>``, both linear in x.
 As N -> infinity, R -> 0 and P_a -> the paper's ``T_a / m_a`` (tested);
 elastic collisions with friction give ``T_a = T_b`` at every N.
+
+The same closure holds at every order: the generator maps a product of
+distinct particles' powers of total degree d to products of degrees d and
+d - 2, so :func:`finite_size_moments` gives ``mu_4, mu_6, ...`` of N particles
+(products of up to ``order`` particles, 275 unknowns at order 8 for two species).
 Units: temperatures in energy, times in the model's time unit.
 """
 
@@ -42,7 +47,8 @@ from scipy.linalg import expm
 from ..errors import ParameterError
 from ..model import Model
 
-__all__ = ["finite_size_temperatures", "pair_moment_equations"]
+__all__ = ["WINDOW_ORDER", "finite_size_moments", "finite_size_temperatures",
+           "pair_moment_equations"]
 
 
 def _counts(model: Model, counts) -> np.ndarray:
@@ -227,3 +233,197 @@ def finite_size_temperatures(model: Model, counts: Sequence[int], *,
     span = t_end - t_start
     integral = (expm(block * span) @ np.concatenate([np.zeros(size), start]))[:size]
     return _observed(model, n, integral / span, centre_of_mass)
+
+
+# --------------------------------------------------------------------------
+# every even order: moments of products of distinct particles' velocities
+# --------------------------------------------------------------------------
+#: the highest order :func:`finite_size_moments` accepts with a window (the fresh
+#: state's moments are sums over pairings, 105 at order 8)
+WINDOW_ORDER = 8
+
+
+def _canonical(factors) -> tuple:
+    """A product of distinct particles' powers, ``((species, power), ...)``, as a sorted
+    tuple without zero powers: by exchangeability its expectation depends on this only."""
+    return tuple(sorted((s, e) for s, e in factors if e > 0))
+
+
+def _binomial_expansion(a: float, b: float, power: int) -> np.ndarray:
+    """Coefficients of ``(a x + b y)^power`` by the power of y: ``C(p, j) a^(p-j) b^j``."""
+    from math import comb
+
+    return np.array([comb(power, j) * a ** (power - j) * b**j for j in range(power + 1)])
+
+
+def _generator(model: Model, n: np.ndarray, term: tuple) -> dict[tuple, float]:
+    """The N-particle generator applied to the product ``term``: ``{product: coefficient}``.
+
+    Bath: ``-Gamma_a e v^e + D_a e (e - 1) v^(e-2)`` for each factor. Collisions (each
+    unordered pair at the rate lambda): a pair of factors p, q is replaced by the expansion
+    of ``((1 - w_pq) v_p + w_pq v_q)^e_p (w_qp v_p + (1 - w_qp) v_q)^e_q``; a factor p
+    and one of the ``N_c - (factors of species c)`` other particles k of species c by
+    that of ``((1 - w_pc) v_p + w_pc v_k)^e_p``; each minus the product itself.
+    """
+    m = model.as_float()
+    w = np.asarray(m.partner_weight, dtype=float)
+    friction = m.species_friction
+    noise = m.species_noise
+    rate = 1.0 / ((n.sum() - 1.0) * m.tau_c)
+    factors = list(term)
+    out: dict[tuple, float] = {}
+
+    def add(new_factors, coefficient):
+        if coefficient != 0.0:
+            key = _canonical(new_factors)
+            out[key] = out.get(key, 0.0) + coefficient
+
+    for p, (s, e) in enumerate(factors):
+        add(factors, -friction[s] * e)
+        if e >= 2:
+            add(factors[:p] + [(s, e - 2)] + factors[p + 1:], noise[s] * e * (e - 1))
+    for p in range(len(factors)):
+        for q in range(p + 1, len(factors)):
+            (s, e), (t, f) = factors[p], factors[q]
+            first = _binomial_expansion(1.0 - w[s, t], w[s, t], e)   # powers of v_q in v_p'^e
+            second = _binomial_expansion(w[t, s], 1.0 - w[t, s], f)  # powers of v_q in v_q'^f
+            rest = factors[:p] + factors[p + 1:q] + factors[q + 1:]
+            for x, y in np.ndindex(e + 1, f + 1):
+                power_q = x + y
+                add(rest + [(s, e + f - power_q), (t, power_q)], rate * first[x] * second[y])
+            add(factors, -rate)
+    present = np.zeros(len(n))
+    for s, _ in factors:
+        present[s] += 1
+    for p, (s, e) in enumerate(factors):
+        rest = factors[:p] + factors[p + 1:]
+        for c in range(len(n)):
+            others = n[c] - present[c]
+            if others <= 0:
+                continue
+            expansion = _binomial_expansion(1.0 - w[s, c], w[s, c], e)
+            for j in range(e + 1):
+                add(rest + [(s, e - j), (c, j)], rate * others * expansion[j])
+            add(factors, -rate * others)
+    return out
+
+
+def _moment_system(model: Model, n: np.ndarray, order: int):
+    """All products reachable from the single-particle powers ``v^order`` of each
+    species, and the matrix of the generator on them (the empty product, 1, last)."""
+    terms: list[tuple] = []
+    index: dict[tuple, int] = {}
+    rows: list[dict[tuple, float]] = []
+    queue = [((a, k),) for a in range(len(n)) if n[a] > 0 for k in range(2, order + 1, 2)]
+    while queue:
+        term = queue.pop()
+        if term in index or term == ():
+            continue
+        index[term] = len(terms)
+        terms.append(term)
+        row = _generator(model, n, term)
+        rows.append(row)
+        queue.extend(key for key in row if key not in index and key != ())
+    size = len(terms)
+    a_matrix = np.zeros((size, size))
+    constant = np.zeros(size)
+    for k, row in enumerate(rows):
+        for key, value in row.items():
+            if key == ():
+                constant[k] += value
+            else:
+                a_matrix[k, index[key]] += value
+    return terms, index, a_matrix, constant
+
+
+def _wick(covariance, labels: list[int]) -> float:
+    """``E[prod_k x_{labels[k]}]`` of a centred Gaussian vector (Isserlis: sum over pairings)."""
+    if not labels:
+        return 1.0
+    first, rest = labels[0], labels[1:]
+    return sum(covariance(first, rest[k]) * _wick(covariance, rest[:k] + rest[k + 1:])
+               for k in range(len(rest)))
+
+
+def finite_size_moments(model: Model, counts: Sequence[int], order: int = 4, *,
+                        window: tuple[float, float] | None = None,
+                        initial_temperatures: Sequence[float] | None = None) -> np.ndarray:
+    """Exact moments ``mu_n^a = <v_i^n>`` of a system of ``counts`` particles, n <= order.
+
+    The N-particle generator maps a product of distinct particles' powers of total
+    degree d to products of degree d and d - 2 (:func:`_generator`), so the moments
+    up to any order close; by exchangeability a product's expectation depends only
+    on the species and powers of its factors. With friction > 0 (laboratory frame,
+    as the simulation measures then). Stationary, or averaged over ``window`` from
+    the simulation's fresh start (as :func:`finite_size_temperatures`; order <= 8).
+
+    Returns
+    -------
+    ndarray, shape (n_species, order // 2)
+        ``mu_2, mu_4, ..., mu_order`` (velocity^n); NaN for a species without particles.
+    """
+    n = _counts(model, counts)
+    if isinstance(order, bool) or not isinstance(order, int) or order < 2 or order % 2:
+        raise ParameterError(f"order = {order!r}: expected an even integer >= 2")
+    m = model.as_float()
+    if m.bath.friction == 0:
+        raise ParameterError(
+            "friction = 0: the total momentum diffuses and the laboratory-frame moments grow; "
+            "finite_size_moments needs friction > 0 (finite_size_temperatures has the "
+            "centre-of-mass frame)")
+    terms, index, a_matrix, constant = _moment_system(model, n, order)
+    # in units of each species' thermal speed (N -> infinity), so that a heavy, cold
+    # species' mu_8 (~1e-21) and a light one's (~0.1) are solved to the same precision
+    from .moments import temperatures
+
+    speed = np.sqrt(np.asarray(temperatures(model), dtype=float)
+                    / np.asarray(m.masses, dtype=float))
+    scale = np.array([np.prod([speed[s] ** e for s, e in term]) for term in terms])
+    a_matrix = a_matrix * scale[None, :] / scale[:, None]
+    constant = constant / scale
+    if window is None:
+        values = np.linalg.solve(a_matrix, -constant)
+    else:
+        if order > WINDOW_ORDER:
+            raise ParameterError(f"order = {order} with a window: at most {WINDOW_ORDER}")
+        t_start, t_end = (float(t) for t in window)
+        if not 0.0 <= t_start < t_end < np.inf:
+            raise ParameterError(f"window = {window}: expected 0 <= t_start < t_end < inf")
+        if initial_temperatures is None:
+            raise ParameterError("window given: initial_temperatures are needed too")
+        t0 = np.asarray(initial_temperatures, dtype=float)
+        if t0.shape != (m.n_species,) or not np.all(np.isfinite(t0)) or (t0 < 0).any():
+            raise ParameterError(
+                f"initial_temperatures = {list(np.ravel(initial_temperatures))}: expected "
+                f"{m.n_species} temperatures >= 0")
+        variance = t0 / np.asarray(m.masses, dtype=float)
+        x0 = np.empty(len(terms))
+        for k, term in enumerate(terms):
+            # particle labels (one per factor, repeated by its power) and their species
+            labels = [p for p, (s, e) in enumerate(term) for _ in range(e)]
+            species = [s for s, _ in term]
+
+            def covariance(p, q, species=species):
+                s = species[p]
+                if species[q] != s:
+                    return 0.0
+                same = variance[s] * (1.0 - 1.0 / n[s])
+                return same if p == q else -variance[s] / n[s]  # each species' mean removed
+
+            x0[k] = _wick(covariance, labels) / scale[k]
+        size = len(terms)
+        affine = np.zeros((size + 1, size + 1))
+        affine[:size, :size] = a_matrix
+        affine[:size, -1] = constant
+        start = expm(affine * t_start) @ np.append(x0, 1.0)
+        block = np.zeros((2 * size + 1, 2 * size + 1))
+        block[:size, size:2 * size] = np.eye(size)
+        block[size:, size:] = affine
+        span = t_end - t_start
+        values = (expm(block * span) @ np.concatenate([np.zeros(size), start]))[:size] / span
+    values = values * scale
+    out = np.full((m.n_species, order // 2), np.nan)
+    for a in range(m.n_species):
+        if n[a] > 0:
+            out[a] = [values[index[((a, k),)]] for k in range(2, order + 1, 2)]
+    return out
