@@ -68,8 +68,9 @@ def _settings_from_config(config, args):
 
 def _finite_size(model, ds, order: int) -> dict | None:
     """The exact values for this run's N particles over its measuring window: the
-    temperatures, and with friction the moments and Sonine coefficients to order
-    <= 8 (a fresh start only: an earlier run's final state has its own history)."""
+    temperatures, and with friction the moments and Sonine coefficients to order 8
+    (6 for three species, 4 for more; a fresh start only: an earlier run's final state
+    has its own history)."""
     from ..theory import finite_size_moments, finite_size_temperatures, sonine_coefficients
     from ..theory.finite_size import WINDOW_ORDER
 
@@ -84,7 +85,10 @@ def _finite_size(model, ds, order: int) -> dict | None:
         model, counts, window=window, initial_temperatures=initial)]}
     if model.n_species == 2:
         out["temperature_ratio"] = out["temperatures"][0] / out["temperatures"][1]
-    top = min(order, WINDOW_ORDER)
+    # the unknowns grow fast with the species: 275 at order 8 for two, 1091 for three
+    top = min(order, WINDOW_ORDER if model.n_species <= 2 else 6 if model.n_species == 3 else 4)
+    masses = model.as_float().masses
+    out["moments"] = [[t / mass] for t, mass in zip(out["temperatures"], masses)]  # mu_2
     if model.as_float().bath.friction > 0 and top >= 4:
         moments = finite_size_moments(model, counts, top, window=window,
                                       initial_temperatures=initial)
