@@ -115,7 +115,10 @@ def _theory(model, order: int, ds=None) -> dict | None:
     }
     if model.n_species == 2:
         out["temperature_ratio"] = float(temperature_ratio(model))
-    finite = _finite_size(model, ds, order) if ds is not None else None
+    try:
+        finite = _finite_size(model, ds, order) if ds is not None else None
+    except ParameterError:  # e.g. a file of fewer than 2 particles: no finite-N column
+        finite = None
     if finite is not None:
         out["finite_size"] = finite
     return out

@@ -643,9 +643,9 @@ def run_exact(state, bounds, partner_w, friction, stat_var, noise, has_friction,
 
     Calls the compiled loop specialised for ``measure`` and ``has_friction``
     (:func:`_exact_events`; the flags are constants in each of the four, so
-    the loop carries no test of them: 11 % faster without measuring, 4 %
-    with, benchmarks/bench_simulation.py). ``mean_frame`` must be ``not
-    has_friction``, as the driver sets it.
+    the loop carries no test of them: 11 % faster without measuring and 4 %
+    with than one loop for all, when introduced). ``mean_frame`` must be
+    ``not has_friction``, as the driver sets it.
 
     Pseudocode of one event, at time ``t = clock[0]``::
 

@@ -1,7 +1,7 @@
-"""Exact second moments of a system of N particles (beyond the paper's N -> infinity).
+"""Exact moments of a system of N particles (beyond the paper's N -> infinity).
 
 The paper's theory is that of an infinite system. A simulation has N
-particles, and two of them are correlated: a collision conserves momentum,
+particles, and any two of them are correlated: a collision conserves momentum,
 so it leaves ``<v_i v_j> != 0``, of order 1/N, and the mean velocity of each
 species is a collective mode (the total momentum with friction comes to
 equipartition with the bath, ``sum_a N_a m_a <V^2> = T_b``, at the slow rate
