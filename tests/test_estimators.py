@@ -68,3 +68,44 @@ def test_show_marks_the_unreliable_errors(tmp_path):
     assert not any(line.startswith(("T_a", "mu_2 ", "mu_4 ")) for line in flagged)
     assert "effective samples" in text.splitlines()[-1]
     assert math.isfinite(float(ds.moment_effective_samples[0, 0]))
+
+
+def test_replica_errors_bound_the_batch_errors():
+    from granmix.simulation.estimators import (REPLICA_ERROR_MIN, stationary_estimates,
+                                               with_replica_errors)
+
+    rng = np.random.default_rng(4)
+    sums = rng.uniform(1.0, 2.0, size=(REPLICA_ERROR_MIN, 2, 2)) * [[1.0, 3.0]]
+    counts = np.full((REPLICA_ERROR_MIN, 2), 100.0)
+    batch = {"temperature": (np.array([1.0, 2.0]), np.array([1e-9, 1e9]))}
+    few = with_replica_errors(batch, sums[:-1], counts[:-1], [1.0, 1.0], [1.0, 1.0], 2)
+    assert few is batch  # fewer than REPLICA_ERROR_MIN replicas: unchanged
+    merged = with_replica_errors(batch, sums, counts, [1.0, 1.0], [1.0, 1.0], 2)
+    replica = stationary_estimates(sums, counts, [1.0, 1.0], [1.0, 1.0], 2)["temperature"][1]
+    assert np.array_equal(merged["temperature"][0], batch["temperature"][0])
+    np.testing.assert_array_equal(merged["temperature"][1], [replica[0], 1e9])
+    assert 1e-9 < replica[0] and replica[1] < 1e9  # one element of each kind
+
+
+def test_errors_see_the_slow_mode_of_a_finite_system():
+    """A heavy species (zeta = 1e-3) at N = 200: its total momentum relaxes at the rate
+    N Gamma / sum N_a m_a ~ 1e-4 / tau_c, slower than the run, so batch means within a
+    replica miss its fluctuation (z spread 3.6 over 40 seeds of 32 replicas); the
+    replica jackknife sees it (1.2). Reference: the exact finite-N temperature."""
+    from granmix.simulation import Run
+    from granmix.theory import finite_size_temperatures
+
+    model = Model.binary(m1=1.0, m2=1e3, p=0.5, r=0.5, friction=0.05, bath_temperature=1.0,
+                         tau_c=1.0)
+    settings = SimulationSettings(n_particles=200, seed=0, replicas=32, moments_order=4)
+    run = Run(model, settings)
+    exact = finite_size_temperatures(model, run.counts_per_species,
+                                     window=(run.t_equilibrate, run.t_end),
+                                     initial_temperatures=[1.0, 1.0])
+    z = []
+    with pytest.warns(UserWarning):  # the driver's lag-1 warning fires, rightly
+        for seed in range(40):
+            ds = simulate(model, settings.replace(seed=seed))
+            z.append((ds.temperature.values - exact) / ds.temperature_error.values)
+    spread = np.std(z, axis=0)
+    assert spread[0] < 1.5 and spread[1] < 2.0, spread

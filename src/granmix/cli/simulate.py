@@ -147,7 +147,8 @@ def summary(ds) -> dict:
     out["theory"] = _theory(model, int(ds.order.values[-1]), ds)
     out["run"] = {key: _plain_attr(ds.attrs[key]) for key in (
         "scheme", "seed", "n_particles", "replicas", "t_equilibrate", "t_run_measured",
-        "n_collisions", "wall_time", "n_batches", "complete") if key in ds.attrs}
+        "n_collisions", "wall_time", "n_batches", "error_method", "complete")
+        if key in ds.attrs}
     return out
 
 
@@ -229,7 +230,8 @@ def table(ds) -> str:
                                for i, (cell, w) in enumerate(zip(row, widths))).rstrip())
     if info["theory"] and "error" in info["theory"]:
         lines.append(f"theory: {info['theory']['error']}")
-    lines.append("z = (simulation - theory) / error; errors: jackknife over batches")
+    lines.append("z = (simulation - theory) / error; errors: "
+                 + str(run.get("error_method", "jackknife over batches")))
     if finite:
         lines.append("theory: N -> infinity (the paper's); theory at N: exact for these N "
                      "particles over this run's window (moments to order 8, with friction)")

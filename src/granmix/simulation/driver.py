@@ -55,10 +55,12 @@ from . import checkpoint as _checkpoint
 from . import kernels
 from .estimators import (
     RELIABLE_EFFECTIVE_SAMPLES,
+    REPLICA_ERROR_MIN,
     batch_totals,
     check_batches,
     error_effective_samples,
     stationary_estimates,
+    with_replica_errors,
 )
 from .rng import _draw_uniforms, seed_states
 from .settings import SimulationSettings
@@ -676,9 +678,14 @@ class Run:
             batch_counts.append(bc)
             with np.errstate(invalid="ignore", divide="ignore"):
                 per_replica_mu2.append(bs[..., 0] / bc / self.c_inv ** 2)
+        replica_sums = np.array([[[math.fsum(bs[:, a, k]) for k in range(K)]
+                                  for a in range(S)] for bs in batch_sums])
+        replica_counts = np.array([bc.sum(axis=0) for bc in batch_counts])
         batch_sums = np.concatenate(batch_sums)
         batch_counts = np.concatenate(batch_counts)
         estimates = stationary_estimates(batch_sums, batch_counts, self.c_inv, m.masses, K)
+        estimates = with_replica_errors(estimates, replica_sums, replica_counts, self.c_inv,
+                                        m.masses, K)
         batch_duration = W * self.window_dt / n_batches
         rho = check_batches(np.array(per_replica_mu2), batch_duration, self.relaxation)
 
@@ -768,6 +775,8 @@ class Run:
             "wall_time": self.wall_time,
             "n_collisions": collisions,
             "n_batches": int(batch_counts.shape[0]),
+            "error_method": "jackknife over batches" + (
+                ", or over replicas where larger" if len(replicas) >= REPLICA_ERROR_MIN else ""),
             "batch_duration": batch_duration,
             "batch_lag1_correlation": rho,
             "relaxation_time": self.relaxation,

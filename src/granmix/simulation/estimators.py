@@ -10,7 +10,8 @@ the sample counts of every measurement window. Here:
   a function of the pooled sums, and its standard error is the
   delete-one-batch jackknife, which for a plain mean is the batch-means
   error and for ratios and Sonine coefficients includes the delta method
-  automatically;
+  automatically; with 8 replicas or more, the delete-one-replica jackknife
+  where it is larger (:func:`with_replica_errors`);
 * sums over windows use :func:`math.fsum` (exactly rounded), so the result
   does not drift however long the run is.
 """
@@ -34,6 +35,8 @@ __all__ = [
     "lag_one_correlation",
     "error_effective_samples",
     "RELIABLE_EFFECTIVE_SAMPLES",
+    "REPLICA_ERROR_MIN",
+    "with_replica_errors",
 ]
 
 #: fewest effective samples behind an error bar for it to be trusted (its
@@ -212,6 +215,34 @@ def stationary_estimates(batch_sums, batch_counts, c_inv, masses, n_sonine: int)
 
     out["sonine"] = jackknife(sonine, batch_sums, batch_counts)
     return out
+
+
+#: fewest independent replicas for their scatter to bound the error bars
+REPLICA_ERROR_MIN = 8
+
+
+def with_replica_errors(estimates: dict, replica_sums, replica_counts, c_inv, masses,
+                        n_sonine: int) -> dict:
+    """Each error the larger of the batch jackknife and the replica jackknife.
+
+    Batch means within a replica miss a fluctuation slower than the run (a
+    finite system's total momentum with friction relaxes at the rate
+    ``N Gamma / sum_a N_a m_a``); independent replicas do not share it, so
+    the delete-one-replica jackknife sees it. With fewer than
+    :data:`REPLICA_ERROR_MIN` replicas the estimates are returned unchanged.
+
+    Parameters
+    ----------
+    estimates : dict
+        From :func:`stationary_estimates` over the pooled batches.
+    replica_sums, replica_counts : ndarray (R, S, K), (R, S)
+        Each replica's totals.
+    """
+    if replica_sums.shape[0] < REPLICA_ERROR_MIN:
+        return estimates
+    by_replica = stationary_estimates(replica_sums, replica_counts, c_inv, masses, n_sonine)
+    return {name: (value, np.fmax(error, by_replica[name][1]))
+            for name, (value, error) in estimates.items()}
 
 
 def sums_order(batch_sums) -> int:
