@@ -400,6 +400,33 @@ def test_simulation_sweep_holds_estimates_beside_the_theory(tmp_path):
     assert (dataset.sim_temperature_error > 0).all()
 
 
+def test_simulated_points_carry_the_exact_temperatures_of_their_n_particles():
+    """A sweep over N: each simulated point also holds T_a of its N particles over its own
+    window (granmix.theory.finite_size_temperatures); theory-only sweeps do not."""
+    from granmix.simulation import Run, SimulationSettings
+    from granmix.theory import finite_size_temperatures
+
+    spec = spec_of("n_particles = [40, 400]\nsimulate = true\nseed = 3\n",
+                   base=BASE + SIMULATION)
+    dataset = run_sweep(spec, serial=True, progress=False, echo=None)
+    assert dataset.theory_finite_size_temperature.dims == ("n_particles", "species")
+    model = Model.binary(m1=1, m2=0.5, p=0.5, r=0.5, friction=0.005, bath_temperature=1,
+                         tau_c=25)
+    for k, n in enumerate([40, 400]):
+        settings = SimulationSettings(n_particles=n, t_equilibrate=500.0, t_run=4000.0)
+        run = Run(model, settings)
+        expected = finite_size_temperatures(model, run.counts_per_species,
+                                            window=(run.t_equilibrate, run.t_end),
+                                            initial_temperatures=[1.0, 1.0])
+        np.testing.assert_allclose(dataset.theory_finite_size_temperature.isel(n_particles=k),
+                                   expected, rtol=1e-12)
+    excess = dataset.theory_finite_size_temperature / dataset.theory_temperature - 1
+    assert float(excess.isel(n_particles=0, species=0)) > 0.015  # +2.4 % at N = 40
+    theory_only = run_sweep(spec_of("zeta = [0.5, 2]\n"), serial=True, progress=False,
+                            echo=None)
+    assert "theory_finite_size_temperature" not in theory_only
+
+
 def test_a_simulation_that_fails_keeps_its_theory_values():
     spec = spec_of("n_particles = [1, 400]\nsimulate = true\n", base=BASE + SIMULATION)
     dataset = run_sweep(spec, serial=True, progress=False, echo=None)

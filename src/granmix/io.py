@@ -26,6 +26,7 @@ __all__ = [
     "atomic_write_bytes",
     "atomic_write_text",
     "check_output_path",
+    "finite_size_inputs",
     "provenance",
     "write_netcdf",
 ]
@@ -159,3 +160,27 @@ def source_revision() -> str:
     except (OSError, subprocess.SubprocessError):
         return ""
     return done.stdout.strip() if done.returncode == 0 else ""
+
+
+def finite_size_inputs(dataset) -> dict[str, Any] | None:
+    """What the exact finite-N theory needs of a saved run, from its attributes.
+
+    ``{"counts", "window", "initial_temperatures"}`` for
+    :func:`granmix.theory.finite_size_temperatures`, or None for a run that
+    started from an earlier run's final state (its modes have their own
+    history) or a file written before these attributes.
+    """
+    import json
+
+    import numpy as np
+
+    attrs = dataset.attrs
+    settings = json.loads(attrs.get("settings", "{}"))
+    if "initial_temperatures" not in attrs or settings.get("initial_state"):
+        return None
+    start = float(attrs["t_equilibrate"])
+    return {
+        "counts": np.atleast_1d(attrs["species_counts"]).astype(np.int64),
+        "window": (start, start + float(attrs["t_run_measured"])),
+        "initial_temperatures": np.atleast_1d(attrs["initial_temperatures"]).astype(float),
+    }

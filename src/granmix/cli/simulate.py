@@ -9,8 +9,6 @@ import signal
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import GranmixError, NoStationaryStateError, OutputError, ParameterError
 from .common import add_model_arguments, model_from_args
 
@@ -67,36 +65,13 @@ def _settings_from_config(config, args):
 
 
 def _finite_size(model, ds, order: int) -> dict | None:
-    """The exact values for this run's N particles over its measuring window: the
-    temperatures, and with friction the moments and Sonine coefficients to order 8
-    (6 for three species, 4 for more; a fresh start only: an earlier run's final state
-    has its own history)."""
-    from ..theory import finite_size_moments, finite_size_temperatures, sonine_coefficients
-    from ..theory.finite_size import WINDOW_ORDER
+    """The exact values for this run's N particles over its measuring window
+    (:func:`granmix.theory.finite_size_run`), or None (an earlier run's final state)."""
+    from ..io import finite_size_inputs
+    from ..theory import finite_size_run
 
-    settings = json.loads(ds.attrs.get("settings", "{}"))
-    if "initial_temperatures" not in ds.attrs or settings.get("initial_state"):
-        return None
-    start = float(ds.attrs["t_equilibrate"])
-    window = (start, start + float(ds.attrs["t_run_measured"]))
-    counts = np.atleast_1d(ds.attrs["species_counts"]).astype(np.int64)
-    initial = np.atleast_1d(ds.attrs["initial_temperatures"]).astype(float)
-    out = {"temperatures": [float(t) for t in finite_size_temperatures(
-        model, counts, window=window, initial_temperatures=initial)]}
-    if model.n_species == 2:
-        out["temperature_ratio"] = out["temperatures"][0] / out["temperatures"][1]
-    # the unknowns grow fast with the species: 275 at order 8 for two, 1091 for three
-    top = min(order, WINDOW_ORDER if model.n_species <= 2 else 6 if model.n_species == 3 else 4)
-    masses = model.as_float().masses
-    out["moments"] = [[t / mass] for t, mass in zip(out["temperatures"], masses)]  # mu_2
-    if model.as_float().bath.friction > 0 and top >= 4:
-        moments = finite_size_moments(model, counts, top, window=window,
-                                      initial_temperatures=initial)
-        out["moments"] = [[float(x) for x in row] for row in moments]
-        rows = [[1.0, 0.0, *[x for mu in row for x in (mu, 0.0)]][:top + 1] for row in moments]
-        out["sonine"] = [[float(a) for a in sonine_coefficients(row, top // 2)[2:]]
-                         for row in rows]
-    return out
+    inputs = finite_size_inputs(ds)
+    return None if inputs is None else finite_size_run(model, order=order, **inputs)
 
 
 def _theory(model, order: int, ds=None) -> dict | None:

@@ -33,6 +33,8 @@ THEORY_DIMS: dict[str, tuple[str, ...]] = {
     "global_temperature": (),
     "moment": ("species", "order"),
     "sonine": ("species", "sonine_order"),
+    # simulated points only: the exact T_a of their N particles over their window
+    "finite_size_temperature": ("species",),
 }
 
 #: Stationary estimates taken from the simulation's Dataset (with ``_error``).
@@ -202,6 +204,8 @@ def _unique(messages) -> list[str]:
 def _evaluate(payload: Mapping[str, Any], record: dict[str, Any], stage) -> None:
     """Fill ``record`` in place; ``stage(name)`` names the step that may fail next."""
     from ..config import model_from_config
+    from ..io import finite_size_inputs
+    from ..theory import finite_size_temperatures
 
     model = payload.get("model")
     if model is None:
@@ -216,6 +220,11 @@ def _evaluate(payload: Mapping[str, Any], record: dict[str, Any], stage) -> None
             settings = (payload.get("config") or {}).get("simulation", {})
         dataset = run_simulation(model, settings, int(payload["seed"]))
         record["simulation"] = simulation_estimates(dataset)
+        inputs = finite_size_inputs(dataset)
+        if inputs is not None and record.get("theory") is not None:
+            stage("finite-size theory")
+            record["theory"]["finite_size_temperature"] = [
+                float(t) for t in finite_size_temperatures(model, **inputs)]
         if payload.get("keep_dataset"):
             record["dataset"] = dataset
 

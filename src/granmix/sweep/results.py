@@ -33,6 +33,8 @@ THEORY_ATTRS: dict[str, dict[str, str]] = {
     "global_temperature": {"long_name": "global temperature T_g = sum_a x_a T_a", "units": "energy"},
     "moment": {"long_name": "stationary moment mu_n = <v^n>", "units": "velocity^n"},
     "sonine": {"long_name": "Sonine coefficient a_n", "units": "1"},
+    "finite_size_temperature": {
+        "long_name": "exact T_a of the simulated N particles over the run's window", "units": "energy"},
 }
 
 _PARAMETER_ATTRS = {
@@ -177,8 +179,9 @@ def build_dataset(
     used_theory_dims: set[str] = set()
     for name, collector in theory.items():
         dims = THEORY_DIMS[name]
-        if not collector.items and name == "temperature_ratio" and n_species != 2:
-            continue
+        if not collector.items and (name == "temperature_ratio" and n_species != 2
+                                    or name == "finite_size_temperature"):
+            continue  # not binary; no point simulated
         array = collector.array()
         # pad trailing dims that no record filled (every point failed)
         for k, dim in enumerate(dims):

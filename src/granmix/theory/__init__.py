@@ -11,7 +11,12 @@ from .distributions import (
     sonine_convergence,
     stationary_distribution,
 )
-from .finite_size import finite_size_moments, finite_size_temperatures, pair_moment_equations
+from .finite_size import (
+    finite_size_moments,
+    finite_size_run,
+    finite_size_temperatures,
+    pair_moment_equations,
+)
 from .moments import (
     ARITHMETICS,
     gaussian_moments,
@@ -40,6 +45,7 @@ __all__ = [
     "decay_lengths",
     "exact_distribution",
     "finite_size_moments",
+    "finite_size_run",
     "finite_size_temperatures",
     "gaussian_moments",
     "global_temperature",

@@ -47,8 +47,8 @@ from scipy.linalg import expm
 from ..errors import ParameterError
 from ..model import Model
 
-__all__ = ["WINDOW_ORDER", "finite_size_moments", "finite_size_temperatures",
-           "pair_moment_equations"]
+__all__ = ["WINDOW_ORDER", "finite_size_moments", "finite_size_run",
+           "finite_size_temperatures", "pair_moment_equations"]
 
 
 def _counts(model: Model, counts) -> np.ndarray:
@@ -426,4 +426,33 @@ def finite_size_moments(model: Model, counts: Sequence[int], order: int = 4, *,
     for a in range(m.n_species):
         if n[a] > 0:
             out[a] = [values[index[((a, k),)]] for k in range(2, order + 1, 2)]
+    return out
+
+
+def finite_size_run(model: Model, counts: Sequence[int], window: tuple[float, float],
+                    initial_temperatures: Sequence[float], order: int) -> dict:
+    """The exact values a run of these N particles measures over its window, as plain lists.
+
+    ``temperatures`` (and ``temperature_ratio`` for two species); ``moments``
+    ``mu_2, mu_4, ...`` and ``sonine`` ``a_2, ...`` up to ``order``, at most 8 (6 for
+    three species, 4 for more: the unknowns grow fast, 275 at order 8 for two species
+    and 1091 for three), beyond ``mu_2`` with friction only.
+    """
+    from ..sonine import sonine_coefficients
+
+    masses = model.as_float().masses
+    temperatures = finite_size_temperatures(model, counts, window=window,
+                                            initial_temperatures=initial_temperatures)
+    out: dict = {"temperatures": [float(t) for t in temperatures]}
+    if model.n_species == 2:
+        out["temperature_ratio"] = out["temperatures"][0] / out["temperatures"][1]
+    out["moments"] = [[t / mass] for t, mass in zip(out["temperatures"], masses)]
+    top = min(order, WINDOW_ORDER if model.n_species <= 2 else 6 if model.n_species == 3 else 4)
+    if model.as_float().bath.friction > 0 and top >= 4:
+        moments = finite_size_moments(model, counts, top, window=window,
+                                      initial_temperatures=initial_temperatures)
+        out["moments"] = [[float(x) for x in row] for row in moments]
+        rows = [[1.0, 0.0, *[x for mu in row for x in (mu, 0.0)]][:top + 1] for row in moments]
+        out["sonine"] = [[float(a) for a in sonine_coefficients(row, top // 2)[2:]]
+                         for row in rows]
     return out
