@@ -46,6 +46,7 @@ from scipy.linalg import expm
 
 from ..errors import ParameterError
 from ..model import Model
+from .moments import temperatures
 
 __all__ = ["WINDOW_ORDER", "finite_size_moments", "finite_size_run",
            "finite_size_temperatures", "pair_moment_equations"]
@@ -148,23 +149,49 @@ def _observed(model: Model, n: np.ndarray, x: np.ndarray, centre_of_mass: bool) 
     return np.where(n > 0, out, np.nan)
 
 
-def _fresh_state(model: Model, n: np.ndarray, temperatures) -> np.ndarray:
-    """x of independent Gaussians at ``temperatures``, each species' mean velocity removed
+def _fresh_state(n: np.ndarray, variances: np.ndarray) -> np.ndarray:
+    """x of independent Gaussians of ``variances``, each species' mean velocity removed
     (how ``granmix simulate`` starts): ``P_a = s_a^2 (1 - 1/N_a)``, ``R_aa = -s_a^2 / N_a``."""
+    row = {label: k for k, label in enumerate(_labels(len(n)))}
+    x = np.zeros(len(row))
+    for a in range(len(n)):
+        if n[a] > 0:
+            x[row["P", a]] = variances[a] * (1.0 - 1.0 / n[a])
+            x[row["R", a, a]] = -variances[a] / n[a]
+    return x
+
+
+def _initial_variances(model: Model, temperatures) -> np.ndarray:
+    """``T_a / m_a`` of the initial Gaussians, validated."""
     m = model.as_float()
+    if temperatures is None:
+        raise ParameterError("window given: initial_temperatures are needed too")
     t = np.asarray(temperatures, dtype=float)
     if t.shape != (m.n_species,) or not np.all(np.isfinite(t)) or (t < 0).any():
         raise ParameterError(
             f"initial_temperatures = {list(np.ravel(temperatures))}: expected "
             f"{m.n_species} temperatures >= 0")
-    row = {label: k for k, label in enumerate(_labels(m.n_species))}
-    x = np.zeros(len(row))
-    for a in range(m.n_species):
-        if n[a] > 0:
-            variance = t[a] / m.masses[a]
-            x[row["P", a]] = variance * (1.0 - 1.0 / n[a])
-            x[row["R", a, a]] = -variance / n[a]
-    return x
+    return t / np.asarray(m.masses, dtype=float)
+
+
+def _window_average(a_matrix: np.ndarray, constant: np.ndarray, x0: np.ndarray,
+                    window) -> np.ndarray:
+    """Time average over ``window`` of x, ``dx/dt = A x + c``, ``x(0) = x0``."""
+    t_start, t_end = (float(t) for t in window)
+    if not 0.0 <= t_start < t_end < np.inf:
+        raise ParameterError(f"window = {window}: expected 0 <= t_start < t_end < inf")
+    size = len(constant)
+    # (x, 1) evolves by [[A, c], [0, 0]]; (int x, x, 1) by the block below: the state at
+    # t_start, then its integral over the window (not a difference of two integrals from 0)
+    affine = np.zeros((size + 1, size + 1))
+    affine[:size, :size] = a_matrix
+    affine[:size, -1] = constant
+    start = expm(affine * t_start) @ np.append(x0, 1.0)
+    block = np.zeros((2 * size + 1, 2 * size + 1))
+    block[:size, size:2 * size] = np.eye(size)
+    block[size:, size:] = affine
+    span = t_end - t_start
+    return (expm(block * span) @ np.concatenate([np.zeros(size), start]))[:size] / span
 
 
 def finite_size_temperatures(model: Model, counts: Sequence[int], *,
@@ -215,24 +242,8 @@ def finite_size_temperatures(model: Model, counts: Sequence[int], *,
             growth = float(left @ c) / float(left @ e)
             x = np.linalg.lstsq(a_matrix, growth * e - c, rcond=None)[0]
         return _observed(model, n, x, centre_of_mass)
-    t_start, t_end = (float(t) for t in window)
-    if not 0.0 <= t_start < t_end < np.inf:
-        raise ParameterError(f"window = {window}: expected 0 <= t_start < t_end < inf")
-    if initial_temperatures is None:
-        raise ParameterError("window given: initial_temperatures are needed too")
-    size = len(c)
-    # (x, 1) evolves by [[A, c], [0, 0]]; (int x, x, 1) by the block below: the state at
-    # t_start, then its integral over the window (not a difference of two integrals from 0)
-    affine = np.zeros((size + 1, size + 1))
-    affine[:size, :size] = a_matrix
-    affine[:size, -1] = c
-    start = expm(affine * t_start) @ np.append(_fresh_state(model, n, initial_temperatures), 1.0)
-    block = np.zeros((2 * size + 1, 2 * size + 1))
-    block[:size, size:2 * size] = np.eye(size)
-    block[size:, size:] = affine
-    span = t_end - t_start
-    integral = (expm(block * span) @ np.concatenate([np.zeros(size), start]))[:size]
-    return _observed(model, n, integral / span, centre_of_mass)
+    x0 = _fresh_state(n, _initial_variances(model, initial_temperatures))
+    return _observed(model, n, _window_average(a_matrix, c, x0, window), centre_of_mass)
 
 
 # --------------------------------------------------------------------------
@@ -374,8 +385,6 @@ def finite_size_moments(model: Model, counts: Sequence[int], order: int = 4, *,
     terms, index, a_matrix, constant = _moment_system(model, n, order)
     # in units of each species' thermal speed (N -> infinity), so that a heavy, cold
     # species' mu_8 (~1e-21) and a light one's (~0.1) are solved to the same precision
-    from .moments import temperatures
-
     speed = np.sqrt(np.asarray(temperatures(model), dtype=float)
                     / np.asarray(m.masses, dtype=float))
     scale = np.array([np.prod([speed[s] ** e for s, e in term]) for term in terms])
@@ -386,17 +395,7 @@ def finite_size_moments(model: Model, counts: Sequence[int], order: int = 4, *,
     else:
         if order > WINDOW_ORDER:
             raise ParameterError(f"order = {order} with a window: at most {WINDOW_ORDER}")
-        t_start, t_end = (float(t) for t in window)
-        if not 0.0 <= t_start < t_end < np.inf:
-            raise ParameterError(f"window = {window}: expected 0 <= t_start < t_end < inf")
-        if initial_temperatures is None:
-            raise ParameterError("window given: initial_temperatures are needed too")
-        t0 = np.asarray(initial_temperatures, dtype=float)
-        if t0.shape != (m.n_species,) or not np.all(np.isfinite(t0)) or (t0 < 0).any():
-            raise ParameterError(
-                f"initial_temperatures = {list(np.ravel(initial_temperatures))}: expected "
-                f"{m.n_species} temperatures >= 0")
-        variance = t0 / np.asarray(m.masses, dtype=float)
+        variance = _initial_variances(model, initial_temperatures)
         x0 = np.empty(len(terms))
         for k, term in enumerate(terms):
             # particle labels (one per factor, repeated by its power) and their species
@@ -411,16 +410,7 @@ def finite_size_moments(model: Model, counts: Sequence[int], order: int = 4, *,
                 return same if p == q else -variance[s] / n[s]  # each species' mean removed
 
             x0[k] = _wick(covariance, labels) / scale[k]
-        size = len(terms)
-        affine = np.zeros((size + 1, size + 1))
-        affine[:size, :size] = a_matrix
-        affine[:size, -1] = constant
-        start = expm(affine * t_start) @ np.append(x0, 1.0)
-        block = np.zeros((2 * size + 1, 2 * size + 1))
-        block[:size, size:2 * size] = np.eye(size)
-        block[size:, size:] = affine
-        span = t_end - t_start
-        values = (expm(block * span) @ np.concatenate([np.zeros(size), start]))[:size] / span
+        values = _window_average(a_matrix, constant, x0, window)
     values = values * scale
     out = np.full((m.n_species, order // 2), np.nan)
     for a in range(m.n_species):
@@ -441,9 +431,9 @@ def finite_size_run(model: Model, counts: Sequence[int], window: tuple[float, fl
     from ..sonine import sonine_coefficients
 
     masses = model.as_float().masses
-    temperatures = finite_size_temperatures(model, counts, window=window,
-                                            initial_temperatures=initial_temperatures)
-    out: dict = {"temperatures": [float(t) for t in temperatures]}
+    exact = finite_size_temperatures(model, counts, window=window,
+                                     initial_temperatures=initial_temperatures)
+    out: dict = {"temperatures": [float(t) for t in exact]}
     if model.n_species == 2:
         out["temperature_ratio"] = out["temperatures"][0] / out["temperatures"][1]
     out["moments"] = [[t / mass] for t, mass in zip(out["temperatures"], masses)]
