@@ -38,7 +38,9 @@ def config(tmp_path):
 def test_simulate_json_and_show(tmp_path, config, capsys):
     out = tmp_path / "run.nc"
     assert main(["simulate", str(config), "--out", str(out), "--json", "--quiet"]) == 0
-    result = json.loads(capsys.readouterr().out)
+    captured = capsys.readouterr()
+    assert "exact temperatures of this many particles" not in captured.err  # N = 2000: 0.1 %
+    result = json.loads(captured.out)
     assert len(result["temperatures"]) == 2 and len(result["temperatures"][0]) == 2
     assert len(result["moments"][0]) == 4 and len(result["moments"][0][0]) == 2
     assert len(result["sonine"][0]) == 3
@@ -87,7 +89,10 @@ def test_show_gives_the_exact_values_of_the_finite_system(tmp_path, capsys):
     config.write_text(HEAVY_CONFIG)
     out = tmp_path / "heavy.nc"
     assert main(["simulate", str(config), "--out", str(out), "--json", "--quiet"]) == 0
-    result = json.loads(capsys.readouterr().out)
+    captured = capsys.readouterr()
+    assert ("n_particles = 200: the exact temperatures of this many particles differ from the "
+            "N -> infinity theory by up to +70 %") in captured.err  # said before the run
+    result = json.loads(captured.out)
     finite = result["theory"]["finite_size"]
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         model = model_from_description(json.loads(ds.attrs["model"]))

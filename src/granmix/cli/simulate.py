@@ -243,6 +243,34 @@ def _resume_command(args: argparse.Namespace, checkpoint) -> str:
     return f"granmix simulate {config}--out {args.out} --resume {checkpoint}"
 
 
+def _warn_finite_size(run_state) -> None:
+    """Warn before a fresh run whose N particles are exactly predicted to differ from the
+    N -> infinity theory by more than 1 % (what the run will measure, and why)."""
+    import warnings
+
+    from ..theory import finite_size_temperatures, temperatures
+
+    s = run_state.settings
+    if s.initial_state is not None:
+        return
+    try:
+        exact = finite_size_temperatures(
+            run_state.model, run_state.counts_per_species,
+            window=(run_state.t_equilibrate, run_state.t_end),
+            initial_temperatures=run_state._initial_thermal_speeds() ** 2 * run_state.masses)
+        infinite = temperatures(run_state.model)
+    except GranmixError:  # no stationary state, or a species without particles
+        return
+    excess = [e / t - 1 for e, t in zip(exact, infinite) if t > 0 and e == e]
+    largest = max(excess, key=abs, default=0.0)
+    if abs(largest) > 0.01:
+        warnings.warn(
+            f"n_particles = {s.n_particles}: the exact temperatures of this many particles "
+            f"differ from the N -> infinity theory by up to {100 * largest:+.2g} % over this "
+            "run (velocity correlations and the slow total-momentum mode; granmix show "
+            "gives both)", stacklevel=2)
+
+
 def _simulate(args: argparse.Namespace, received: list[int]) -> int:
     from ..io import check_output_path, write_netcdf
     from ..simulation import Run, SimulationInterrupted
@@ -268,6 +296,7 @@ def _simulate(args: argparse.Namespace, received: list[int]) -> int:
         config, model = model_from_args(args)
         settings = _settings_from_config(config, args)
         run_state = Run.start(model, settings)
+        _warn_finite_size(run_state)
     if not args.quiet:
         s = run_state.settings
         print(f"granmix simulate: scheme {s.scheme}, N = {s.n_particles} x {s.replicas} "
