@@ -210,9 +210,7 @@ def table(ds) -> str:
     if finite:
         lines.append("theory: N -> infinity (the paper's); theory at N: exact for these N "
                      "particles over this run's window (moments to order 8, with friction)")
-        excess = [f / t - 1 for f, t in zip(finite["temperatures"], theory["temperatures"])
-                  if t > 0]
-        largest = max(excess, key=abs, default=0.0)
+        largest = _largest_excess(finite["temperatures"], theory["temperatures"])
         if abs(largest) > 0.01:
             lines.append(f"note: at N = {run.get('n_particles')} the finite system's temperatures "
                          f"differ from the N -> infinity theory by up to {100 * largest:+.2g} %: "
@@ -243,6 +241,12 @@ def _resume_command(args: argparse.Namespace, checkpoint) -> str:
     return f"granmix simulate {config}--out {args.out} --resume {checkpoint}"
 
 
+def _largest_excess(finite, infinite) -> float:
+    """The relative difference ``T_a(N) / T_a(inf) - 1`` of largest size (0 if none)."""
+    excess = [f / t - 1 for f, t in zip(finite, infinite) if t > 0 and f == f]
+    return max(excess, key=abs, default=0.0)
+
+
 def _warn_finite_size(run_state) -> None:
     """Warn before a fresh run whose N particles are exactly predicted to differ from the
     N -> infinity theory by more than 1 % (what the run will measure, and why)."""
@@ -261,8 +265,7 @@ def _warn_finite_size(run_state) -> None:
         infinite = temperatures(run_state.model)
     except GranmixError:  # no stationary state, or a species without particles
         return
-    excess = [e / t - 1 for e, t in zip(exact, infinite) if t > 0 and e == e]
-    largest = max(excess, key=abs, default=0.0)
+    largest = _largest_excess(exact, infinite)
     if abs(largest) > 0.01:
         warnings.warn(
             f"n_particles = {s.n_particles}: the exact temperatures of this many particles "

@@ -204,6 +204,7 @@ def _unique(messages) -> list[str]:
 def _evaluate(payload: Mapping[str, Any], record: dict[str, Any], stage) -> None:
     """Fill ``record`` in place; ``stage(name)`` names the step that may fail next."""
     from ..config import model_from_config
+    from ..errors import GranmixError
     from ..io import finite_size_inputs
     from ..theory import finite_size_temperatures
 
@@ -222,9 +223,11 @@ def _evaluate(payload: Mapping[str, Any], record: dict[str, Any], stage) -> None
         record["simulation"] = simulation_estimates(dataset)
         inputs = finite_size_inputs(dataset)
         if inputs is not None and record.get("theory") is not None:
-            stage("finite-size theory")
-            record["theory"]["finite_size_temperature"] = [
-                float(t) for t in finite_size_temperatures(model, **inputs)]
+            try:
+                record["theory"]["finite_size_temperature"] = [
+                    float(t) for t in finite_size_temperatures(model, **inputs)]
+            except GranmixError:  # the point's simulation stands without it
+                pass
         if payload.get("keep_dataset"):
             record["dataset"] = dataset
 
