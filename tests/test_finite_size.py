@@ -8,7 +8,7 @@ from fractions import Fraction as F
 import numpy as np
 import pytest
 
-from granmix import Bath, Mixture, Model
+from granmix import Model
 from granmix.errors import ParameterError
 from granmix.theory import (
     finite_size_moments,
@@ -25,11 +25,6 @@ HEAVY = Model.binary(m1=1.0, m2=1e3, p=0.5, r=0.5, friction=0.05, bath_temperatu
 HEAVY_WHITE = Model.binary(m1=1.0, m2=1e3, p=0.5, r=0.5, friction=0.0, noise=0.05, tau_c=1.0)
 
 
-def one_species(r, friction, noise, tau_c=1.0, mass=1.0):
-    return Model(mixture=Mixture(masses=[mass], fractions=[1], restitution=[[r]]),
-                 bath=Bath(friction=friction, noise=noise), tau_c=tau_c)
-
-
 @pytest.mark.parametrize("model", [PAPER, HEAVY, HEAVY_WHITE], ids=["paper", "heavy", "white"])
 def test_infinite_system_is_the_papers_theory(model):
     # the finite-size part ~ T_b / (N_a T_a): 1e-11 for the heavy species here
@@ -42,7 +37,9 @@ def test_one_species_closed_form(n):
     """dP/dt = -2 g P + 2 D - (k / tau_c)(P - R), dR/dt = -2 g R + lambda k (P - R),
     k = 2 w (1 - w), w = (1 + r) / 2, lambda = 1 / ((N - 1) tau_c): solved by hand."""
     r, g, d, tau_c, mass = 0.3, 0.2, 0.7, 1.5, 2.0
-    model = one_species(r, g * mass, d * mass**2, tau_c, mass)  # Gamma_a = Gamma / m, D_a = D / m^2
+    # Gamma_a = Gamma / m, D_a = D / m^2
+    model = Model.one_species(mass=mass, r=r, friction=g * mass, noise=d * mass**2,
+                              tau_c=tau_c)
     w = (1 + r) / 2
     k = 2 * w * (1 - w)
     rate = 1 / ((n - 1) * tau_c)
@@ -55,7 +52,7 @@ def test_one_species_without_friction_in_the_centre_of_mass_frame(n):
     """Gamma = 0: m <(v - V)^2> = T_inf (1 - 1/N)^2, T_inf = m D tau_c / (w (1 - w))."""
     r, d, tau_c = 0.6, 0.3, 2.0
     w = (1 + r) / 2
-    exact = finite_size_temperatures(one_species(r, 0, d, tau_c), [n])
+    exact = finite_size_temperatures(Model.one_species(r=r, friction=0, noise=d, tau_c=tau_c), [n])
     np.testing.assert_allclose(exact, [d * tau_c / (w * (1 - w)) * (1 - 1 / n) ** 2], rtol=1e-10)
 
 
@@ -69,7 +66,7 @@ def test_elastic_collisions_keep_equipartition_at_any_n(counts):
 def test_identical_species_are_one_species():
     model = Model.binary(m1=1.0, m2=1.0, p=0.3, r=0.4, friction=0.2, bath_temperature=1.0,
                          tau_c=2.0)
-    one = one_species(0.4, 0.2, 0.2, 2.0)
+    one = Model.one_species(r=0.4, friction=0.2, noise=0.2, tau_c=2.0)
     for counts in ([3, 7], [1, 1], [50, 2]):
         expected = finite_size_temperatures(one, [sum(counts)])
         np.testing.assert_allclose(finite_size_temperatures(model, counts), [expected[0]] * 2,
@@ -145,7 +142,8 @@ def test_elastic_collisions_keep_maxwellian_moments_at_any_n(counts):
 def test_identical_species_have_one_species_moments():
     model = Model.binary(m1=1.0, m2=1.0, p=0.3, r=0.4, friction=0.2, bath_temperature=1.0,
                          tau_c=2.0)
-    one = finite_size_moments(one_species(0.4, 0.2, 0.2, 2.0), [10], 6)
+    one = finite_size_moments(Model.one_species(r=0.4, friction=0.2, noise=0.2, tau_c=2.0),
+                              [10], 6)
     np.testing.assert_allclose(finite_size_moments(model, [3, 7], 6), np.vstack([one, one]),
                                rtol=1e-11)
 
