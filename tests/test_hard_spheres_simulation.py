@@ -250,7 +250,7 @@ def test_the_kernel_conserves_momentum_and_books_the_exact_energy_loss():
     """Free cooling, unequal masses: total momentum stays (to rounding) and the energy the
     kernel keeps by subtracting (1 - r^2) mu (g.s)^2 / 2 per collision equals the energy
     recomputed from the velocities."""
-    from granmix.simulation.hard_spheres import run_events
+    from granmix.simulation.hard_spheres import packed_state, run_events
 
     masses = np.array([1.0, 2.5])
     counts = np.array([30, 20])
@@ -271,9 +271,11 @@ def test_the_kernel_conserves_momentum_and_books_the_exact_energy_loss():
     cooling = np.array([energy(), 0.0, 0.0, 0.0])
     counters = np.zeros(3, dtype=np.int64)
     zeros = np.zeros(2)
-    done = run_events(v, np.zeros(50), bounds, partner_w, loss, np.full((2, 2), 0.01),
+    state = packed_state(v, np.zeros(50))
+    done = run_events(state, bounds, partner_w, loss, np.full((2, 2), 0.01),
                       zeros, zeros, zeros, False, np.zeros(3), bound_speed,
                       seed_states(9, 1)[0], np.zeros(1), counters, cooling, np.inf, 300)
+    v = state[:, :3]
     assert done == 300 == counters[1] and counters[2] == 0  # 12 per particle: no refresh needed
     assert np.allclose(particle_mass @ v, momentum, atol=1e-12)
     assert cooling[0] == pytest.approx(energy(), rel=1e-11)

@@ -9,8 +9,8 @@ collision rule :func:`granmix.model.collide_vectors`; the OU bath per component.
 
 Scheme (exact: no time step). Every particle carries a bound :math:`W_i` on
 :math:`|\\mathbf v_i - \\mathbf u|` (``u`` the centre of mass at the last snapshot),
-its own speed when it was last brought up to date (times :math:`1 + 10^{-9}`, for
-rounding), plus with a bath a margin :math:`\\delta_a` for the noise until its next
+its own speed when it was last brought up to date (stored as float32, rounded up),
+plus with a bath a margin :math:`\\delta_a` for the noise until its next
 update (:func:`_bath_margins`). Since :math:`|\\mathbf g| \\le W_i + W_j`, the pair's
 majorant is :math:`c_{ab}(W_i + W_j)`, :math:`c_{ab} = (n\\chi/N)\\beta_d\\sigma_{ab}^{d-1}`,
 and its sum splits into one term per end of the pair,
@@ -20,7 +20,8 @@ efficient DSMC, without classes)::
 
     t += Exp(1) / R
     (a, b) with probability c_ab S_a (N_b - delta_ab) / R
-    i in a with probability W_i / S_a (uniform i, kept with probability W_i / max W)
+    i in a with probability W_i / S_a (uniform i, kept with probability W_i / max W;
+        one 64-bit draw a try: the index from its high word, the uniform from the low)
     j uniform in b, j != i
     bring i and j from t_i, t_j to t (exact OU per component, lazily)
     if |g| > W_i + W_j: count a violation (the pair's rate exceeded its bound)
@@ -72,18 +73,17 @@ from numba import int64, njit, uint64
 from ..errors import CheckpointError, OutputError, ParameterError
 from ..model import Model, hemisphere_moment, model_from_description, species_counts
 from .estimators import jackknife, stationary_estimates
+from .intrinsics import prefetch_row
 from .rng import exponential, next_u64, normal_pair, seed_states, uniform
 
 #: the bath's margin of the particles' speed bounds, in standard deviations of the speed's
 #: growth between two updates of a particle (see :func:`_bath_margins`)
 BATH_MARGIN = 6.0
 _INV_2_52 = 2.0 ** -52
-#: the particles' bounds are their speeds times this: |g| = W_i + W_j holds exactly for
-#: antiparallel velocities (half the pairs in d = 1), and rounding must not make it a violation
-_ROUNDING = 1.0 + 1e-9
 
 __all__ = ["BOUND_SCHEME", "HardSphereInterrupted", "HardSphereResult", "HardSphereRun",
-           "HardSphereSettings", "draw_directions", "run_events", "simulate_hard_spheres"]
+           "HardSphereSettings", "draw_directions", "packed_state", "run_events",
+           "simulate_hard_spheres"]
 
 
 # --------------------------------------------------------------------------
@@ -102,28 +102,6 @@ def _below(n, s0, s1, s2, s3):
         low = m & uint64(4294967295)
         if low >= uint64(n) or low >= (uint64(4294967296) - uint64(n)) % uint64(n):
             return int64(m >> uint64(32)), s0, s1, s2, s3  # int64: no uint64 mixing
-
-
-@njit(inline="always")
-def _advance(v, tlast, i, t, d, friction, stat_var, noise, has_friction, s0, s1, s2, s3):
-    """Bring particle i (of a species with these bath constants) from tlast[i] to t."""
-    dt = t - tlast[i]
-    if dt > 0.0 and (noise > 0.0):
-        if has_friction:
-            em = math.expm1(-friction * dt)  # e^{-Gamma dt} - 1, exact for tiny Gamma dt
-            width = math.sqrt(-em * (2.0 + em) * stat_var)
-        else:
-            em = 0.0
-            width = math.sqrt(2.0 * noise * dt)
-        k = 0
-        while k < d:
-            z1, z2, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
-            v[i, k] = v[i, k] + em * v[i, k] + width * z1
-            if k + 1 < d:
-                v[i, k + 1] = v[i, k + 1] + em * v[i, k + 1] + width * z2
-            k += 2
-    tlast[i] = t
-    return s0, s1, s2, s3
 
 
 @njit(inline="always")
@@ -243,8 +221,33 @@ def _bath_margins(speed_sum, bounds, rate_const, friction, stat_var, noise, has_
                 out[a] = margin * width
 
 
+@njit(inline="always")
+def _bound32(speed):
+    """A float32 bound on ``speed``: rounded up, so that it never falls below it.
+
+    Round to nearest errs by at most 2^-24 relatively; the factor 1 + 2^-22 covers
+    that and the float64 rounding of the speed (and makes |g| = W_i + W_j, exact for
+    antiparallel velocities, never a violation).
+    """
+    return np.float32(speed * (1.0 + 2.0 ** -22))
+
+
+@njit(inline="always")
+def _speed_squared(state, i, d, frame):
+    """:math:`|\\mathbf v_i - \\mathbf u|^2` of row i of the packed state."""
+    x2 = 0.0
+    for c in range(d):
+        x2 += (state[i, c] - frame[c]) ** 2
+    return x2
+
+
+@njit(inline="always")
+def _speed(state, i, d, frame):
+    return math.sqrt(_speed_squared(state, i, d, frame))
+
+
 @njit(cache=True, nogil=True)
-def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, friction,
+def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
                stat_var, noise, has_friction, frame, bound_speed, rng, clock, counters, cooling,
                t_end, max_collisions, bound_factor=1.0, margin=BATH_MARGIN):
     """Candidate events until the clock passes ``t_end`` or ``max_collisions`` are accepted.
@@ -257,8 +260,10 @@ def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, fricti
 
     Parameters
     ----------
-    v, tlast : float64 (N, d), (N,)
-        Velocities and the times they refer to (lazy bath), sorted by species.
+    state : float64 (N, 4)
+        One row per particle, sorted by species: the velocity in columns 0 .. d - 1
+        and in column 3 the time it refers to (lazy bath); one 32-byte row, so that a
+        candidate reads one cache line per particle.
     partner_w, loss_coefficient : float64 (S, S)
         :math:`(1 + r_{ab}) m_b / (m_a + m_b)` (:attr:`Model.partner_weight`) and
         :math:`(1 - r_{ab}^2)\\mu_{ab}/2`.
@@ -282,36 +287,43 @@ def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, fricti
         fraction of each species' largest speed, forcing violations (for tests).
     margin : float
         The bath's margin in standard deviations of the growth between updates.
+
+    Notes
+    -----
+    The bounds are float32 (rounded up, :func:`_bound32`): the rejection that picks i
+    in proportion to :math:`W_i` reads them at random, and 4 bytes a particle stay in
+    the core's cache where the rows do not. One 64-bit output gives a try both its
+    index (Lemire's method on the high word) and its uniform (the low word, so the
+    selection probabilities are exact to :math:`2^{-32}`).
     """
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
-    n, d = v.shape
+    n = state.shape[0]
+    d = frame.shape[0]
     n_species = bounds.shape[0] - 1
     is_cooling = noise.max() == 0.0
     # the particles' bounds W_i, their sums S_a and maxima per species
-    w = np.empty(n)
+    w = np.empty(n, dtype=np.float32)
     bound_sum = np.zeros(n_species)
     bound_max = np.zeros(n_species)
     delta = np.zeros(n_species)
+    speeds = np.empty(n)
     for a in range(n_species):
         for i in range(bounds[a], bounds[a + 1]):
-            x2 = 0.0
-            for c in range(d):
-                x2 += (v[i, c] - frame[c]) ** 2
-            w[i] = _ROUNDING * math.sqrt(x2)
-            bound_max[a] = max(bound_max[a], w[i])
+            speeds[i] = _speed(state, i, d, frame)
+            bound_max[a] = max(bound_max[a], speeds[i])
         # bound_factor < 1: capped at that fraction of the species' largest speed
         cap = bound_factor * bound_max[a]
-        bound_max[a] = 0.0
         for i in range(bounds[a], bounds[a + 1]):
-            w[i] = min(max(bound_factor, 1.0) * w[i], cap)
-            bound_sum[a] += w[i]
+            speeds[i] = min(max(bound_factor, 1.0) * speeds[i], cap)
+            bound_sum[a] += speeds[i]
     if not is_cooling:
         _bath_margins(bound_sum, bounds, rate_const, friction, stat_var, noise, has_friction,
                       margin, delta)
     for a in range(n_species):
         bound_sum[a] = 0.0
+        bound_max[a] = 0.0
         for i in range(bounds[a], bounds[a + 1]):
-            w[i] += delta[a]
+            w[i] = _bound32(speeds[i] + delta[a])
             bound_sum[a] += w[i]
             bound_max[a] = max(bound_max[a], w[i])
     cumulative = np.empty(n_species * n_species)
@@ -323,8 +335,10 @@ def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, fricti
     accepted = 0
     violations = 0
     energy = cooling[0]
-    sqrt_t = math.sqrt(2.0 * energy / (n * d)) if is_cooling and energy > 0.0 else 0.0
+    temperature_per_energy = 2.0 / (n * d)
+    sqrt_t = math.sqrt(temperature_per_energy * energy) if is_cooling and energy > 0.0 else 0.0
     loss_sum, root_time, plain_time = 0.0, 0.0, 0.0
+    low_word = uint64(4294967295)
     while accepted < max_collisions:
         gap, s0, s1, s2, s3 = exponential(s0, s1, s2, s3)
         dt = gap / total
@@ -350,15 +364,22 @@ def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, fricti
                 k += 1
             a = k // n_species
             b = k % n_species
-        # i in a with probability W_i / S_a (rejection against the largest W in a)
+        # i in a with probability W_i / S_a: i uniform (Lemire, the high word) kept with
+        # probability W_i / max W (the low word)
         lo = bounds[a]
         na = bounds[a + 1] - lo
+        top = bound_max[a] * 2.0 ** -32
         while True:
-            ia, s0, s1, s2, s3 = _below(na, s0, s1, s2, s3)
-            u, s0, s1, s2, s3 = uniform(s0, s1, s2, s3)
-            if u * bound_max[a] <= w[lo + ia]:
+            x, s0, s1, s2, s3 = next_u64(s0, s1, s2, s3)
+            m = (x >> uint64(32)) * uint64(na)
+            low = m & low_word
+            if low < uint64(na) and low < (uint64(4294967296) - uint64(na)) % uint64(na):
+                continue  # Lemire's rejection (one draw in 2^32 / na)
+            ia = int64(m >> uint64(32))
+            if float(x & low_word) * top < w[lo + ia]:
                 break
         i = lo + ia
+        prefetch_row(state, i)
         # j uniform among the others of b
         if a == b:
             jb, s0, s1, s2, s3 = _below(na - 1, s0, s1, s2, s3)
@@ -368,21 +389,23 @@ def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, fricti
         else:
             jb, s0, s1, s2, s3 = _below(bounds[b + 1] - bounds[b], s0, s1, s2, s3)
             j = bounds[b] + jb
-        bound = w[i] + w[j]
+        wi_old = float(w[i])
+        wj_old = float(w[j])
+        bound = wi_old + wj_old
         if not is_cooling:  # both through the bath: pair c of normals for component c
-            em_i, width_i = _bath_step(t - tlast[i], friction[a], stat_var[a], noise[a],
+            em_i, width_i = _bath_step(t - state[i, 3], friction[a], stat_var[a], noise[a],
                                        has_friction)
-            em_j, width_j = _bath_step(t - tlast[j], friction[b], stat_var[b], noise[b],
+            em_j, width_j = _bath_step(t - state[j, 3], friction[b], stat_var[b], noise[b],
                                        has_friction)
             for c in range(d):
                 z1, z2, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
-                v[i, c] += em_i * v[i, c] + width_i * z1
-                v[j, c] += em_j * v[j, c] + width_j * z2
-            tlast[i] = t
-            tlast[j] = t
+                state[i, c] += em_i * state[i, c] + width_i * z1
+                state[j, c] += em_j * state[j, c] + width_j * z2
+            state[i, 3] = t
+            state[j, 3] = t
         g2 = 0.0
         for c in range(d):
-            g[c] = v[i, c] - v[j, c]
+            g[c] = state[i, c] - state[j, c]
             g2 += g[c] * g[c]
         gnorm = math.sqrt(g2)
         violated = gnorm > bound
@@ -401,20 +424,20 @@ def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, fricti
                 h1 = 0.5 * (g[1] + gnorm * e1)
                 h2 = 0.5 * (g[2] + gnorm * e2)
                 normal2 = 0.5 * (g2 + gnorm * (g[0] * e0 + g[1] * e1 + g[2] * e2))
-                v[i, 0] -= wa * h0
-                v[i, 1] -= wa * h1
-                v[i, 2] -= wa * h2
-                v[j, 0] += wb * h0
-                v[j, 1] += wb * h1
-                v[j, 2] += wb * h2
+                state[i, 0] -= wa * h0
+                state[i, 1] -= wa * h1
+                state[i, 2] -= wa * h2
+                state[j, 0] += wb * h0
+                state[j, 1] += wb * h1
+                state[j, 2] += wb * h2
             else:
                 s0, s1, s2, s3 = _direction(g, gnorm, d, s, s0, s1, s2, s3)
                 normal = 0.0
                 for c in range(d):
                     normal += g[c] * s[c]
                 for c in range(d):
-                    v[i, c] -= wa * normal * s[c]
-                    v[j, c] += wb * normal * s[c]
+                    state[i, c] -= wa * normal * s[c]
+                    state[j, c] += wb * normal * s[c]
                 normal2 = normal * normal
             accepted += 1
             if is_cooling:
@@ -422,21 +445,16 @@ def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, fricti
                 loss = loss_coefficient[a, b] * normal2
                 loss_sum += loss / (energy * sqrt_t)
                 energy -= loss
-                sqrt_t = math.sqrt(2.0 * energy / (n * d))
+                sqrt_t = math.sqrt(temperature_per_energy * energy)
         if hit or violated or not is_cooling:  # i, j changed (or were under-bounded)
-            wi = 0.0
-            wj = 0.0
-            for c in range(d):
-                wi += (v[i, c] - frame[c]) ** 2
-                wj += (v[j, c] - frame[c]) ** 2
-            wi = _ROUNDING * math.sqrt(wi) + delta[a]
-            wj = _ROUNDING * math.sqrt(wj) + delta[b]
-            bound_sum[a] += wi - w[i]
-            bound_sum[b] += wj - w[j]
+            wi = _bound32(_speed(state, i, d, frame) + delta[a])
+            wj = _bound32(_speed(state, j, d, frame) + delta[b])
+            bound_sum[a] += float(wi) - wi_old
+            bound_sum[b] += float(wj) - wj_old
             w[i] = wi
             w[j] = wj
-            bound_max[a] = max(bound_max[a], wi)
-            bound_max[b] = max(bound_max[b], wj)
+            bound_max[a] = max(bound_max[a], float(wi))
+            bound_max[b] = max(bound_max[b], float(wj))
             if n_species == 1:
                 total = rate_const[0, 0] * bound_sum[0] * (n - 1)
             else:
@@ -459,8 +477,7 @@ def run_events(v, tlast, bounds, partner_w, loss_coefficient, rate_const, fricti
 # --------------------------------------------------------------------------
 #: how the candidates are bounded (recorded in the run file; the module docstring has the scheme)
 BOUND_SCHEME = ("per-particle speed bounds: |g| <= W_i + W_j, W_i the particle's |v_i - u| "
-                "when last brought up to date (times bound_factor, and 1 + 1e-9 for "
-                "rounding), plus with a bath a margin of BATH_MARGIN standard deviations of "
+                "when last brought up to date (times bound_factor; float32, rounded up), plus with a bath a margin of BATH_MARGIN standard deviations of "
                 "the noise until its next update; candidates i in proportion to W_i, j "
                 "uniform; the bounds recomputed from the velocities at every chunk")
 
@@ -646,10 +663,6 @@ class _State:
         self.cooling = m.is_cooling
 
 
-def _centre_of_mass(v, particle_mass):
-    return particle_mass @ v / particle_mass.sum()
-
-
 class HardSphereRun:
     """One hard-sphere run, advanced chunk by chunk (:meth:`chunks`), resumable.
 
@@ -706,9 +719,8 @@ class HardSphereRun:
         start = np.random.default_rng(np.random.SeedSequence(settings.seed).spawn(2)[1])
         v = start.normal(size=(n, d)) * np.sqrt(settings.initial_temperature
                                                 / st.particle_mass)[:, None]
-        v -= _centre_of_mass(v, st.particle_mass)
-        self.v = v
-        self.tlast = np.zeros(n)
+        v -= st.particle_mass @ v / st.particle_mass.sum()
+        self.state = packed_state(v, np.zeros(n))
         self.clock = np.zeros(1)
         self.counters = np.zeros(3, dtype=np.int64)
         self.cooling = np.zeros(4)
@@ -718,31 +730,36 @@ class HardSphereRun:
         self.t_eq0 = float(self.clock[0])
 
     # ---- the steps -----------------------------------------------------------
+    # ---- the particles' state ------------------------------------------------
+    @property
+    def v(self) -> np.ndarray:
+        """The velocities, (N, d), sorted by species (a view of the packed state)."""
+        return self.state[:, :self.st.d]
+
+    @property
+    def tlast(self) -> np.ndarray:
+        """The times the velocities refer to (lazy bath), (N,) (a view of the packed state)."""
+        return self.state[:, 3]
+
+    # ---- the steps -----------------------------------------------------------
     def _refresh(self) -> None:
-        st, v = self.st, self.v
-        t = self.clock[0]
-        # bring every particle to t (the kernel's bath step, one particle at a time)
-        _synchronise(v, self.tlast, st.bounds, st.friction, st.stat_var, st.noise,
-                     st.has_friction, t, self.rng)
-        frame = self.frame
-        frame[:] = _centre_of_mass(v, st.particle_mass)
+        st = self.st
+        # bring every particle to the clock (the kernel's bath step, one particle at a time)
+        _synchronise(self.state, st.d, st.bounds, st.friction, st.stat_var, st.noise,
+                     st.has_friction, self.clock[0], self.rng)
+        _centre_of_mass(self.state, st.particle_mass, self.frame)
         if st.cooling:
-            energy = 0.5 * float(np.sum(st.particle_mass * np.sum((v - frame) ** 2, axis=1)))
-            temperature = 2 * energy / (st.n * st.d)
-            factor = math.sqrt(self.settings.initial_temperature / temperature)
-            v[:] = frame + (v - frame) * factor
+            factor, energy = _rescale(self.state, st.particle_mass, self.frame,
+                                      self.settings.initial_temperature)
             self.scale *= factor
-            self.cooling[0] = 0.5 * float(np.sum(st.particle_mass
-                                                 * np.sum((v - frame) ** 2, axis=1)))
-        speeds = np.sqrt(np.sum((v - frame) ** 2, axis=1))
-        for a in range(len(st.masses)):
-            lo, hi = st.bounds[a], st.bounds[a + 1]
-            self.bound_speed[a] = self.settings.bound_factor * speeds[lo:hi].max()
+            self.cooling[0] = energy
+        _largest_speeds(self.state, st.bounds, self.frame, self.settings.bound_factor,
+                        self.bound_speed)
 
     def _events(self, t_end, max_collisions) -> int:
         st = self.st
         t0 = self.clock[0]
-        done = run_events(self.v, self.tlast, st.bounds, st.partner_w, st.loss_coefficient,
+        done = run_events(self.state, st.bounds, st.partner_w, st.loss_coefficient,
                           st.rate_const, st.friction, st.stat_var, st.noise,
                           st.has_friction, self.frame, self.bound_speed, self.rng, self.clock,
                           self.counters, self.cooling, t_end, max_collisions,
@@ -769,25 +786,15 @@ class HardSphereRun:
         c1, c2, c3 = cooling[1], cooling[2], cooling[3]
         self._events(self.clock[0] + self.dt_chunk, np.iinfo(np.int64).max)
         collided = counters[1] - before
-        v = self.v
-        _synchronise(v, self.tlast, st.bounds, st.friction, st.stat_var, st.noise,
+        _synchronise(self.state, d, st.bounds, st.friction, st.stat_var, st.noise,
                      st.has_friction, self.clock[0], self.rng)
         # about the centre of mass where it moves freely (white noise random-walks it; free
         # cooling conserves it), about rest where the friction holds it (as the Maxwell driver)
-        u = np.zeros(d) if st.has_friction else _centre_of_mass(v, st.particle_mass)
-        w2 = np.sum((v - u) ** 2, axis=1)
-        norm = 1.0
-        if st.cooling:  # scaled velocities: by the snapshot's global temperature
-            norm = float(np.sum(st.particle_mass * w2)) / (n * d)
-        for a in range(len(st.masses)):
-            lo, hi = st.bounds[a], st.bounds[a + 1]
-            x = w2[lo:hi] / norm
-            power = x * x
-            self.sums[k, a, 0] = x.sum()
-            self.sums[k, a, 1] = power.sum()
-            for j in range(2, self.K):
-                power = power * x
-                self.sums[k, a, j] = power.sum()
+        u = np.zeros(d)
+        if not st.has_friction:
+            _centre_of_mass(self.state, st.particle_mass, u)
+        # free cooling: scaled velocities, by the snapshot's global temperature
+        _power_sums(self.state, st.bounds, st.particle_mass, u, st.cooling, self.sums[k])
         self.rates[k, 0] = (collided, (cooling[2] - c2) if st.cooling else self.dt_chunk,
                             cooling[1] - c1, cooling[3] - c3)
         self._refresh()
@@ -834,7 +841,8 @@ class HardSphereRun:
         meta = {"kind": "hard_spheres", "model": self.model.describe(),
                 "settings": self.settings.to_mapping(),
                 **{name: _plain(getattr(self, name)) for name in self.SCALARS}}
-        return checkpoint.write(path, meta, {name: getattr(self, name) for name in self.ARRAYS})
+        return checkpoint.write(path, meta, {name: np.ascontiguousarray(getattr(self, name))
+                                             for name in self.ARRAYS})
 
     @classmethod
     def from_checkpoint(cls, path, model: Model | None = None,
@@ -865,14 +873,18 @@ class HardSphereRun:
             saved_settings = dataclasses.replace(saved_settings,
                                                  checkpoint_every=settings.checkpoint_every)
         run = cls(model if model is not None else saved_model, saved_settings, fresh=False)
+        n, d = run.st.n, run.st.d
+        shapes = {"v": (n, d), "tlast": (n,)}
         try:
             for name in cls.ARRAYS:
-                expected = getattr(run, name, None)
+                expected = shapes.get(name, getattr(getattr(run, name, None), "shape", None))
                 value = arrays[name]
-                if expected is not None and value.shape != expected.shape:
+                if expected is not None and value.shape != expected:
                     raise CheckpointError(f"{path}: the array {name} has shape {value.shape}, "
-                                          f"expected {expected.shape}")
-                setattr(run, name, np.array(value))
+                                          f"expected {expected}")
+                if name not in shapes:
+                    setattr(run, name, np.array(value))
+            run.state = packed_state(arrays["v"], arrays["tlast"])
             for name in cls.SCALARS:
                 setattr(run, name, meta[name])
         except KeyError as error:
@@ -1035,13 +1047,100 @@ def simulate_hard_spheres(model: Model, settings: HardSphereSettings) -> HardSph
     return HardSphereRun(model, settings).drive()
 
 
+def packed_state(v, tlast) -> np.ndarray:
+    """The kernel's (N, 4) state, velocities in columns 0 .. d - 1, the times in column 3,
+    each 32-byte row inside one cache line (the buffer is aligned to 64 bytes)."""
+    n, d = v.shape
+    buffer = np.zeros(4 * n + 8)
+    offset = (-buffer.ctypes.data % 64) // 8
+    state = buffer[offset:offset + 4 * n].reshape(n, 4)
+    state[:, :d] = v
+    state[:, 3] = tlast
+    return state
+
+
 @njit(cache=True, nogil=True)
-def _synchronise(v, tlast, bounds, friction, stat_var, noise, has_friction, t, rng):
+def _synchronise(state, d, bounds, friction, stat_var, noise, has_friction, t, rng):
     """Bring every particle to t with its exact bath transition."""
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
-    d = v.shape[1]
     for a in range(bounds.shape[0] - 1):
         for i in range(bounds[a], bounds[a + 1]):
-            s0, s1, s2, s3 = _advance(v, tlast, i, t, d, friction[a], stat_var[a], noise[a],
-                                      has_friction, s0, s1, s2, s3)
+            em, width = _bath_step(t - state[i, 3], friction[a], stat_var[a], noise[a],
+                                   has_friction)
+            if width > 0.0:
+                k = 0
+                while k < d:
+                    z1, z2, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+                    state[i, k] += em * state[i, k] + width * z1
+                    if k + 1 < d:
+                        state[i, k + 1] += em * state[i, k + 1] + width * z2
+                    k += 2
+            state[i, 3] = t
     rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+
+
+@njit(cache=True, nogil=True)
+def _centre_of_mass(state, particle_mass, out):
+    """``out`` = the centre-of-mass velocity, :math:`\\sum_i m_i \\mathbf v_i / \\sum_i m_i`."""
+    d = out.shape[0]
+    total = 0.0
+    for c in range(d):
+        out[c] = 0.0
+    for i in range(state.shape[0]):
+        total += particle_mass[i]
+        for c in range(d):
+            out[c] += particle_mass[i] * state[i, c]
+    for c in range(d):
+        out[c] /= total
+
+
+@njit(cache=True, nogil=True)
+def _energy(state, particle_mass, frame):
+    """:math:`\\frac12 \\sum_i m_i |\\mathbf v_i - \\mathbf u|^2`."""
+    energy = 0.0
+    for i in range(state.shape[0]):
+        energy += particle_mass[i] * _speed_squared(state, i, frame.shape[0], frame)
+    return 0.5 * energy
+
+
+@njit(cache=True, nogil=True)
+def _rescale(state, particle_mass, frame, temperature):
+    """Scale the velocities about the frame to the temperature :math:`T = 2E / (N d)`;
+    returns the factor and the energy after."""
+    n, d = state.shape[0], frame.shape[0]
+    factor = math.sqrt(temperature * n * d / (2.0 * _energy(state, particle_mass, frame)))
+    for i in range(n):
+        for c in range(d):
+            state[i, c] = frame[c] + (state[i, c] - frame[c]) * factor
+    return factor, _energy(state, particle_mass, frame)
+
+
+@njit(cache=True, nogil=True)
+def _largest_speeds(state, bounds, frame, factor, out):
+    """``out[a]`` = ``factor`` times the largest :math:`|\\mathbf v_i - \\mathbf u|` in species a."""
+    for a in range(bounds.shape[0] - 1):
+        largest = 0.0
+        for i in range(bounds[a], bounds[a + 1]):
+            largest = max(largest, _speed(state, i, frame.shape[0], frame))
+        out[a] = factor * largest
+
+
+@njit(cache=True, nogil=True)
+def _power_sums(state, bounds, particle_mass, frame, scaled, out):
+    """``out[a, k - 1]`` = :math:`\\sum_{i \\in a} x_i^k`, :math:`x_i = |\\mathbf v_i - \\mathbf u|^2`
+    (``scaled``: divided by the snapshot's temperature :math:`\\sum_i m_i x_i / (N d)`)."""
+    n, d = state.shape[0], frame.shape[0]
+    norm = 1.0
+    if scaled:
+        norm = 2.0 * _energy(state, particle_mass, frame) / (n * d)
+    inverse = 1.0 / norm
+    order = out.shape[1]
+    for a in range(bounds.shape[0] - 1):
+        for k in range(order):
+            out[a, k] = 0.0
+        for i in range(bounds[a], bounds[a + 1]):
+            x = _speed_squared(state, i, d, frame) * inverse
+            power = x
+            for k in range(order):
+                out[a, k] += power
+                power *= x
