@@ -742,19 +742,26 @@ class HardSphereRun:
         return self.state[:, 3]
 
     # ---- the steps -----------------------------------------------------------
-    def _refresh(self) -> None:
+    def _refresh(self, synchronised: bool = False, energy: float | None = None) -> None:
+        """Frame, rescaling and bounds at a chunk's end; ``synchronised``: every particle
+        is at the clock and ``frame`` is the centre of mass (a snapshot just did that),
+        ``energy`` the kinetic energy about it when known."""
         st = self.st
-        # bring every particle to the clock (the kernel's bath step, one particle at a time)
-        _synchronise(self.state, st.d, st.bounds, st.friction, st.stat_var, st.noise,
-                     st.has_friction, self.clock[0], self.rng)
-        _centre_of_mass(self.state, st.particle_mass, self.frame)
+        if not synchronised:
+            # every particle to the clock (the kernel's bath step), and the centre of mass
+            _synchronise(self.state, st.d, st.bounds, st.friction, st.stat_var, st.noise,
+                         st.has_friction, self.clock[0], self.rng, st.particle_mass,
+                         self.frame)
+        factor = 1.0
         if st.cooling:
-            factor, energy = _rescale(self.state, st.particle_mass, self.frame,
-                                      self.settings.initial_temperature)
+            if energy is None:
+                energy = _energy(self.state, st.particle_mass, self.frame)
+            factor = math.sqrt(self.settings.initial_temperature * st.n * st.d / (2 * energy))
             self.scale *= factor
+        energy = _rescale(self.state, st.bounds, st.particle_mass, self.frame, factor,
+                          self.settings.bound_factor, self.bound_speed)
+        if st.cooling:
             self.cooling[0] = energy
-        _largest_speeds(self.state, st.bounds, self.frame, self.settings.bound_factor,
-                        self.bound_speed)
 
     def _events(self, t_end, max_collisions) -> int:
         st = self.st
@@ -787,17 +794,16 @@ class HardSphereRun:
         self._events(self.clock[0] + self.dt_chunk, np.iinfo(np.int64).max)
         collided = counters[1] - before
         _synchronise(self.state, d, st.bounds, st.friction, st.stat_var, st.noise,
-                     st.has_friction, self.clock[0], self.rng)
+                     st.has_friction, self.clock[0], self.rng, st.particle_mass, self.frame)
         # about the centre of mass where it moves freely (white noise random-walks it; free
         # cooling conserves it), about rest where the friction holds it (as the Maxwell driver)
-        u = np.zeros(d)
-        if not st.has_friction:
-            _centre_of_mass(self.state, st.particle_mass, u)
+        u = np.zeros(d) if st.has_friction else self.frame
         # free cooling: scaled velocities, by the snapshot's global temperature
-        _power_sums(self.state, st.bounds, st.particle_mass, u, st.cooling, self.sums[k])
+        energy = _power_sums(self.state, st.bounds, st.particle_mass, u, st.cooling,
+                             self.sums[k])
         self.rates[k, 0] = (collided, (cooling[2] - c2) if st.cooling else self.dt_chunk,
                             cooling[1] - c1, cooling[3] - c3)
-        self._refresh()
+        self._refresh(synchronised=True, energy=None if st.has_friction else energy)
         self.snapshots_done = k + 1
         if self.snapshots_done == self.n_snapshots:
             self.phase = "done"
@@ -1060,9 +1066,14 @@ def packed_state(v, tlast) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def _synchronise(state, d, bounds, friction, stat_var, noise, has_friction, t, rng):
-    """Bring every particle to t with its exact bath transition."""
+def _synchronise(state, d, bounds, friction, stat_var, noise, has_friction, t, rng,
+                 particle_mass, centre):
+    """Bring every particle to t with its exact bath transition; ``centre`` = the
+    centre-of-mass velocity after, :math:`\\sum_i m_i \\mathbf v_i / \\sum_i m_i`."""
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
+    total = 0.0
+    for c in range(d):
+        centre[c] = 0.0
     for a in range(bounds.shape[0] - 1):
         for i in range(bounds[a], bounds[a + 1]):
             em, width = _bath_step(t - state[i, 3], friction[a], stat_var[a], noise[a],
@@ -1076,22 +1087,12 @@ def _synchronise(state, d, bounds, friction, stat_var, noise, has_friction, t, r
                         state[i, k + 1] += em * state[i, k + 1] + width * z2
                     k += 2
             state[i, 3] = t
+            total += particle_mass[i]
+            for c in range(d):
+                centre[c] += particle_mass[i] * state[i, c]
+    for c in range(d):
+        centre[c] /= total
     rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
-
-
-@njit(cache=True, nogil=True)
-def _centre_of_mass(state, particle_mass, out):
-    """``out`` = the centre-of-mass velocity, :math:`\\sum_i m_i \\mathbf v_i / \\sum_i m_i`."""
-    d = out.shape[0]
-    total = 0.0
-    for c in range(d):
-        out[c] = 0.0
-    for i in range(state.shape[0]):
-        total += particle_mass[i]
-        for c in range(d):
-            out[c] += particle_mass[i] * state[i, c]
-    for c in range(d):
-        out[c] /= total
 
 
 @njit(cache=True, nogil=True)
@@ -1104,43 +1105,48 @@ def _energy(state, particle_mass, frame):
 
 
 @njit(cache=True, nogil=True)
-def _rescale(state, particle_mass, frame, temperature):
-    """Scale the velocities about the frame to the temperature :math:`T = 2E / (N d)`;
-    returns the factor and the energy after."""
-    n, d = state.shape[0], frame.shape[0]
-    factor = math.sqrt(temperature * n * d / (2.0 * _energy(state, particle_mass, frame)))
-    for i in range(n):
-        for c in range(d):
-            state[i, c] = frame[c] + (state[i, c] - frame[c]) * factor
-    return factor, _energy(state, particle_mass, frame)
-
-
-@njit(cache=True, nogil=True)
-def _largest_speeds(state, bounds, frame, factor, out):
-    """``out[a]`` = ``factor`` times the largest :math:`|\\mathbf v_i - \\mathbf u|` in species a."""
+def _rescale(state, bounds, particle_mass, frame, factor, bound_factor, largest):
+    """Scale the velocities about the frame by ``factor`` (1: leave them); ``largest[a]`` =
+    ``bound_factor`` times species a's largest :math:`|\\mathbf v_i - \\mathbf u|` after.
+    Returns the kinetic energy about the frame after."""
+    d = frame.shape[0]
+    energy = 0.0
     for a in range(bounds.shape[0] - 1):
-        largest = 0.0
+        top = 0.0
         for i in range(bounds[a], bounds[a + 1]):
-            largest = max(largest, _speed(state, i, frame.shape[0], frame))
-        out[a] = factor * largest
+            if factor != 1.0:
+                for c in range(d):
+                    state[i, c] = frame[c] + (state[i, c] - frame[c]) * factor
+            x2 = _speed_squared(state, i, d, frame)
+            energy += particle_mass[i] * x2
+            top = max(top, x2)
+        largest[a] = bound_factor * math.sqrt(top)
+    return 0.5 * energy
 
 
 @njit(cache=True, nogil=True)
 def _power_sums(state, bounds, particle_mass, frame, scaled, out):
     """``out[a, k - 1]`` = :math:`\\sum_{i \\in a} x_i^k`, :math:`x_i = |\\mathbf v_i - \\mathbf u|^2`
-    (``scaled``: divided by the snapshot's temperature :math:`\\sum_i m_i x_i / (N d)`)."""
+    (``scaled``: divided by the snapshot's temperature :math:`\\sum_i m_i x_i / (N d)`).
+    Returns the kinetic energy about the frame, :math:`\\frac12\\sum_i m_i x_i`."""
     n, d = state.shape[0], frame.shape[0]
-    norm = 1.0
-    if scaled:
-        norm = 2.0 * _energy(state, particle_mass, frame) / (n * d)
-    inverse = 1.0 / norm
     order = out.shape[1]
+    energy = 0.0
     for a in range(bounds.shape[0] - 1):
         for k in range(order):
             out[a, k] = 0.0
         for i in range(bounds[a], bounds[a + 1]):
-            x = _speed_squared(state, i, d, frame) * inverse
+            x = _speed_squared(state, i, d, frame)
+            energy += particle_mass[i] * x
             power = x
             for k in range(order):
                 out[a, k] += power
                 power *= x
+    if scaled:  # sum (x / T)^k = (sum x^k) / T^k
+        inverse = n * d / energy
+        for a in range(bounds.shape[0] - 1):
+            power = inverse
+            for k in range(order):
+                out[a, k] *= power
+                power *= inverse
+    return 0.5 * energy
