@@ -9,6 +9,7 @@ import pytest
 from granmix.errors import ParameterError
 from granmix.model import Model, hemisphere_moment
 from granmix.simulation.hard_spheres import (HardSphereSettings, draw_directions,
+                                               draw_in_proportion,
                                              simulate_hard_spheres)
 from granmix.simulation.rng import seed_states
 from granmix.theory.hard_spheres import (collision_frequencies, hcs_cooling_rate,
@@ -41,6 +42,20 @@ def test_bad_input():
         simulate_hard_spheres(Model.hard_spheres(masses=[1, 1], fractions=[0.99, 0.01],
                                                  restitution=1, diameters=[1, 1], density=1),
                               HardSphereSettings(n_particles=100))
+
+
+def test_the_first_particle_is_drawn_in_proportion_to_its_bound():
+    """The candidate's i: P(k) = w_k / sum(w) (weights from 1e-3 to 3, float32 as the
+    kernel's bounds, one of them the largest exactly); a chi-square test of 1e6 draws
+    over 40 weights, fixed seed (the statistic's 99.9 % point for 39 degrees is 72.1)."""
+    w = np.geomspace(1e-3, 3.0, 40).astype(np.float32)[np.random.default_rng(3).permutation(40)]
+    draws = draw_in_proportion(w, 1_000_000, seed_states(11, 1)[0])
+    observed = np.bincount(draws, minlength=len(w))
+    expected = len(draws) * w.astype(float) / w.astype(float).sum()
+    chi2 = float(np.sum((observed - expected) ** 2 / expected))
+    assert chi2 < 72.1, chi2
+    # a wrong law (uniform, or in proportion to w^2) is far outside
+    assert np.sum((observed - len(draws) / 40) ** 2 / (len(draws) / 40)) > 1e4
 
 
 @pytest.mark.parametrize("d", [1, 2, 3])

@@ -82,8 +82,8 @@ BATH_MARGIN = 6.0
 _INV_2_52 = 2.0 ** -52
 
 __all__ = ["BOUND_SCHEME", "HardSphereInterrupted", "HardSphereResult", "HardSphereRun",
-           "HardSphereSettings", "draw_directions", "packed_state", "run_events",
-           "simulate_hard_spheres"]
+           "HardSphereSettings", "draw_directions", "draw_in_proportion", "packed_state",
+           "run_events", "simulate_hard_spheres"]
 
 
 # --------------------------------------------------------------------------
@@ -246,6 +246,41 @@ def _speed(state, i, d, frame):
     return math.sqrt(_speed_squared(state, i, d, frame))
 
 
+@njit(inline="always")
+def _pick_in_proportion(w, lo, n, largest, s0, s1, s2, s3):
+    """An index k in [0, n) with probability ``w[lo + k] / sum(w[lo:lo + n])``, by
+    rejection: k uniform, kept with probability ``w[lo + k] / largest`` (``largest`` at
+    least every weight). One 64-bit output a try: k from its high word (Lemire's
+    multiply and reject, n < 2^32), the uniform from its low word, so the
+    probabilities are exact to 2^-32.
+    """
+    low_word = uint64(4294967295)
+    top = largest * 2.0 ** -32
+    while True:
+        x, s0, s1, s2, s3 = next_u64(s0, s1, s2, s3)
+        m = (x >> uint64(32)) * uint64(n)
+        low = m & low_word
+        if low < uint64(n) and low < (uint64(4294967296) - uint64(n)) % uint64(n):
+            continue  # Lemire's rejection (one draw in 2^32 / n)
+        k = int64(m >> uint64(32))
+        if float(x & low_word) * top < w[lo + k]:
+            return k, s0, s1, s2, s3
+
+
+@njit(cache=True)
+def draw_in_proportion(w, count, rng):
+    """``count`` indices drawn in proportion to the weights w (the scheme's choice of i);
+    for tests."""
+    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
+    largest = w.max()
+    out = np.empty(count, dtype=np.int64)
+    for k in range(count):
+        out[k], s0, s1, s2, s3 = _pick_in_proportion(w, 0, w.shape[0], largest,
+                                                     s0, s1, s2, s3)
+    rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+    return out
+
+
 @njit(cache=True, nogil=True)
 def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
                stat_var, noise, has_friction, frame, bound_speed, rng, clock, counters, cooling,
@@ -338,7 +373,6 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
     temperature_per_energy = 2.0 / (n * d)
     sqrt_t = math.sqrt(temperature_per_energy * energy) if is_cooling and energy > 0.0 else 0.0
     loss_sum, root_time, plain_time = 0.0, 0.0, 0.0
-    low_word = uint64(4294967295)
     while accepted < max_collisions:
         gap, s0, s1, s2, s3 = exponential(s0, s1, s2, s3)
         dt = gap / total
@@ -368,16 +402,7 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
         # probability W_i / max W (the low word)
         lo = bounds[a]
         na = bounds[a + 1] - lo
-        top = bound_max[a] * 2.0 ** -32
-        while True:
-            x, s0, s1, s2, s3 = next_u64(s0, s1, s2, s3)
-            m = (x >> uint64(32)) * uint64(na)
-            low = m & low_word
-            if low < uint64(na) and low < (uint64(4294967296) - uint64(na)) % uint64(na):
-                continue  # Lemire's rejection (one draw in 2^32 / na)
-            ia = int64(m >> uint64(32))
-            if float(x & low_word) * top < w[lo + ia]:
-                break
+        ia, s0, s1, s2, s3 = _pick_in_proportion(w, lo, na, bound_max[a], s0, s1, s2, s3)
         i = lo + ia
         prefetch_row(state, i)
         # j uniform among the others of b
