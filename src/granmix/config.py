@@ -56,7 +56,10 @@ __all__ = [
     "SWEEP_CONTROL_KEYS",
     "SWEEP_MODEL_KEYS",
     "SWEEP_RULE_AXES",
+    "HARD_SPHERE_REFUSED",
+    "HARD_SPHERE_SETTINGS",
     "check_keys",
+    "hard_sphere_settings_values",
     "did_you_mean",
     "load_config",
     "model_from_config",
@@ -107,7 +110,70 @@ SWEEP_MODEL_KEYS = frozenset({
     "restitution", "r", "r11", "r22", "r12",
     "friction", "noise", "bath_temperature",
     "tau_c", "dimension", "cooling",
+    "diameters", "density", "contact_value",
 })
+
+#: [simulation] keys the hard-sphere DSMC reads, and the name of each in
+#: :class:`granmix.simulation.hard_spheres.HardSphereSettings`; its durations count
+#: collisions per particle (the kernel has no fixed collision time). ``scheme``
+#: ("exact" only), ``initial_temperatures`` (all equal) and ``replicas``/``threads``
+#: (1 only) are read by :func:`hard_sphere_settings_values` too.
+HARD_SPHERE_SETTINGS: Mapping[str, str] = MappingProxyType({
+    "n_particles": "n_particles", "seed": "seed", "batches": "batches",
+    "moments_order": "moments_order", "checkpoint_every": "checkpoint_every",
+    "t_equilibrate": "equilibrate", "t_run": "run", "sample_every": "sample_every"})
+
+#: [simulation] keys the hard-sphere DSMC has no use for, and why (one line each)
+HARD_SPHERE_REFUSED: Mapping[str, str] = MappingProxyType({
+    "dt": "has no time step (continuous time, thinning)",
+    "replicas": "runs one system (no replicas: use more particles or a longer run)",
+    "threads": "runs on one thread",
+    "initial_state": "starts from Maxwellians (no earlier run's final state)",
+    "histogram_bins": "records no histograms",
+    "histogram_c_max": "records no histograms",
+    "histogram_v_max": "records no histograms",
+})
+
+
+def hard_sphere_settings_values(section: Mapping[str, Any], *, where=None) -> dict[str, Any]:
+    """The keyword arguments of ``HardSphereSettings`` for a ``[simulation]`` section.
+
+    Refuses, in one line, the keys the hard-sphere DSMC has no use for
+    (:data:`HARD_SPHERE_REFUSED`); ``where(key, value)`` names the key in the
+    message (default ``[simulation] key = value``). The values are validated by
+    ``HardSphereSettings`` itself.
+    """
+    if where is None:
+        where = lambda key, value: f"[simulation] {key} = {value!r}"  # noqa: E731
+    values: dict[str, Any] = {}
+    for key, value in dict(section).items():
+        if key in ("replicas", "threads") and value == 1 and not isinstance(value, bool):
+            continue  # what it does anyway
+        if key in HARD_SPHERE_REFUSED:
+            raise ParameterError(f"{where(key, value)}: the hard-sphere simulation "
+                                 f"{HARD_SPHERE_REFUSED[key]}; leave it out")
+        if key == "scheme":
+            if value != "exact":
+                raise ParameterError(f"{where(key, value)}: the hard-sphere simulation has the "
+                                     "scheme 'exact' only (continuous time, no time step)")
+            continue
+        if key == "initial_temperatures":
+            temps = list(value) if isinstance(value, (list, tuple)) else [value]
+            if not temps or len(set(temps)) != 1:
+                raise ParameterError(f"{where(key, value)}: the hard-sphere simulation starts "
+                                     "every species at one temperature; give equal values")
+            values["initial_temperature"] = temps[0]
+            continue
+        if key not in HARD_SPHERE_SETTINGS:
+            raise ParameterError(f"{where(key, value)}: not a [simulation] key"
+                                 f"{did_you_mean(str(key), HARD_SPHERE_SETTINGS)}")
+        values[HARD_SPHERE_SETTINGS[key]] = value
+    for key in ("equilibrate", "run", "sample_every", "checkpoint_every"):
+        value = values.get(key)
+        if isinstance(value, int) and not isinstance(value, bool):
+            values[key] = float(value)
+    return values
+
 
 #: [sweep] keys that are the axes of a derived-parameter rule (:data:`granmix.sweep.spec.RULES`).
 SWEEP_RULE_AXES = frozenset({"x", "y"})

@@ -228,54 +228,16 @@ def run_theory(args, config, model) -> int:
 # --------------------------------------------------------------------------
 # the settings of a run
 # --------------------------------------------------------------------------
-#: [simulation] keys the hard-sphere DSMC reads, and its name for each
-_SETTINGS = {"n_particles": "n_particles", "seed": "seed", "batches": "batches",
-             "moments_order": "moments_order", "checkpoint_every": "checkpoint_every",
-             "t_equilibrate": "equilibrate", "t_run": "run", "sample_every": "sample_every"}
-
-#: [simulation] keys it has no use for, and why (one line each)
-_REFUSED = {
-    "dt": "has no time step (continuous time, thinning)",
-    "replicas": "runs one system (no replicas: use more particles or a longer run)",
-    "threads": "runs on one thread",
-    "initial_state": "starts from Maxwellians (no earlier run's final state)",
-    "histogram_bins": "records no histograms",
-    "histogram_c_max": "records no histograms",
-    "histogram_v_max": "records no histograms",
-}
-
-
 def settings_from_config(config: dict[str, Any]):
     """The :class:`~granmix.simulation.hard_spheres.HardSphereSettings` of a config's
-    ``[simulation]`` (flags applied), refusing the keys the scheme has no use for."""
+    ``[simulation]`` (flags applied), refusing the keys the scheme has no use for
+    (:func:`granmix.config.hard_sphere_settings_values`)."""
+    from ..config import hard_sphere_settings_values
     from ..simulation.hard_spheres import HardSphereSettings
 
-    section = dict(config.get("simulation", {}))
-    values: dict[str, Any] = {}
-    for key, value in section.items():
-        where = f"[simulation] {key} = {value!r} ({simulation_flag(key)})"
-        if key in ("replicas", "threads") and value == 1 and not isinstance(value, bool):
-            continue  # what it does anyway
-        if key in _REFUSED:
-            raise ParameterError(f"{where}: the hard-sphere simulation {_REFUSED[key]}; "
-                                 "leave it out")
-        if key == "scheme":
-            if value != "exact":
-                raise ParameterError(f"{where}: the hard-sphere simulation has the scheme "
-                                     "'exact' only (continuous time, no time step)")
-            continue
-        if key == "initial_temperatures":
-            temps = list(value) if isinstance(value, (list, tuple)) else [value]
-            if not temps or len(set(temps)) != 1:
-                raise ParameterError(f"{where}: the hard-sphere simulation starts every "
-                                     "species at one temperature; give equal values")
-            values["initial_temperature"] = temps[0]
-            continue
-        values[_SETTINGS[key]] = value
-    for key in ("equilibrate", "run", "sample_every", "checkpoint_every"):
-        value = values.get(key)
-        if isinstance(value, int) and not isinstance(value, bool):
-            values[key] = float(value)
+    values = hard_sphere_settings_values(
+        config.get("simulation", {}),
+        where=lambda key, value: f"[simulation] {key} = {value!r} ({simulation_flag(key)})")
     return HardSphereSettings(**values)
 
 

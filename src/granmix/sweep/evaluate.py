@@ -249,6 +249,9 @@ def _evaluate(payload: Mapping[str, Any], record: dict[str, Any], stage) -> None
     model = payload.get("model")
     if model is None:
         model = model_from_config(_model_sections(payload["config"]))
+    if model.is_hard_spheres:
+        _evaluate_hard_spheres(model, payload, record, stage)
+        return
     if payload.get("theory", True):
         stage("theory")
         record["theory"] = theory_values(model, int(payload["order"]))
@@ -266,6 +269,29 @@ def _evaluate(payload: Mapping[str, Any], record: dict[str, Any], stage) -> None
                     float(t) for t in finite_size_temperatures(model, **inputs)]
             except GranmixError:  # the point's simulation stands without it
                 pass
+        if payload.get("keep_dataset"):
+            record["dataset"] = dataset
+
+
+def _evaluate_hard_spheres(model, payload: Mapping[str, Any], record: dict[str, Any],
+                           stage) -> None:
+    """:func:`_evaluate` for the hard-sphere kernel (:mod:`granmix.sweep.hard_spheres`)."""
+    from .hard_spheres import (hard_sphere_estimates, hard_sphere_theory_values,
+                               run_hard_sphere_simulation)
+
+    if payload.get("theory", True):
+        stage("theory")
+        values = hard_sphere_theory_values(model)
+        record["theory_notes"] = values.pop("notes")
+        record["theory"] = values
+    if payload.get("simulate"):
+        stage("simulation")
+        settings = payload.get("settings")
+        if settings is None:
+            settings = (payload.get("config") or {}).get("simulation", {})
+        dataset = run_hard_sphere_simulation(model, settings, int(payload["seed"]))
+        record["simulation"] = {**simulation_estimates(dataset), **hard_sphere_estimates(dataset)}
+        record["bound_scheme"] = str(dataset.attrs.get("bound_scheme", ""))
         if payload.get("keep_dataset"):
             record["dataset"] = dataset
 

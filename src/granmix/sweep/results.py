@@ -23,6 +23,8 @@ import numpy as np
 
 from .. import names
 from .evaluate import THEORY_DIMS
+from .hard_spheres import (HARD_SPHERE_SIMULATION_SCALARS, HARD_SPHERE_THEORY,
+                           HARD_SPHERE_THEORY_DIMS)
 from .spec import SweepSpec
 
 __all__ = ["build_dataset", "THEORY_ATTRS"]
@@ -34,6 +36,18 @@ THEORY_ATTRS: dict[str, dict[str, str]] = {
         "temperature", "temperature_ratio", "global_temperature", "moment", "sonine",
         "finite_size_temperature", "cooling_rate", "tail_exponent")
 }
+
+#: long_name, units and approximation of the hard-sphere kernel's theory variables
+HARD_SPHERE_ATTRS: dict[str, dict[str, str]] = {
+    name: {"long_name": f"{long_name}, {approximation.split(' (')[0]}", "units": units,
+           "approximation": approximation}
+    for name, (_, long_name, units, approximation) in HARD_SPHERE_THEORY.items()
+}
+#: the file's ``theory`` attribute for the hard-sphere kernel
+HARD_SPHERE_THEORY_NOTE = ("APPROXIMATE: hard spheres have no exact kinetic theory; every "
+                           "theory_ variable is the approximation its name and its "
+                           "approximation attribute say (_maxwellian: Maxwellian "
+                           "approximation; _first_sonine: first Sonine approximation)")
 
 _PARAMETER_ATTRS = {
     "zeta": ("mass ratio zeta = m_1/m_2", "1"),
@@ -53,6 +67,8 @@ _PARAMETER_ATTRS = {
     "dimension": ("number of velocity components d", "1"),
     "cooling": ("free cooling (no bath)", "1"),
     "n_particles": ("number of particles N", "1"),
+    "density": ("number density n", "1/length^d"),
+    "contact_value": ("contact value chi", "1"),
 }
 
 
@@ -136,10 +152,14 @@ def build_dataset(
     cpu_time = np.full(grid_shape, np.nan)
     point_index = np.arange(spec.n_points, dtype=np.int64).reshape(grid_shape)
 
+    hard_spheres = spec.kernel == "hard_spheres"
+    theory_dims = HARD_SPHERE_THEORY_DIMS if hard_spheres else THEORY_DIMS
     theory = {
         name: _Collector(grid_shape, dims, {d: theory_coords[d] for d in dims})
-        for name, dims in THEORY_DIMS.items()
+        for name, dims in theory_dims.items()
     }
+    notes = np.full(grid_shape, "", dtype=object)
+    bound_schemes: list[str] = []
     simulation: dict[str, _Collector] = {}
 
     for index, record in records.items():
@@ -151,6 +171,9 @@ def build_dataset(
         warned[position] = " | ".join(record.get("warnings") or ())
         wall_time[position] = float(record.get("wall_time", np.nan))
         cpu_time[position] = float(record.get("cpu_time", np.nan))
+        notes[position] = " | ".join(record.get("theory_notes") or ())
+        if record.get("bound_scheme") and record["bound_scheme"] not in bound_schemes:
+            bound_schemes.append(record["bound_scheme"])
         values = record.get("theory") or {}
         for name, collector in theory.items():
             if name in values:
@@ -175,14 +198,23 @@ def build_dataset(
             {"long_name": "flat index of the point; its simulation seed is granmix.sweep.point_seed(seed, index)"},
         ),
     }
+    if hard_spheres:
+        data_vars["theory_notes"] = (grid_dims, notes.astype(str), {
+            "long_name": "why an approximation is NaN at the point (its equations have no "
+                         "solution there), ' | '-separated"})
     coords: dict[str, Any] = _axis_coords(spec)
     used_theory_dims: set[str] = set()
     for name, collector in theory.items():
-        dims = THEORY_DIMS[name]
+        dims = theory_dims[name]
         if not collector.items and (name == "temperature_ratio" and n_species != 2
                                     or name in ("finite_size_temperature", "cooling_rate",
                                                 "tail_exponent")):
             continue  # not binary; no point simulated; no point cooling
+        if hard_spheres and not collector.items and (
+                name.startswith("temperature_ratio") and n_species != 2
+                or name == "collision_frequency_first_sonine" and n_species != 1
+                or "cooling_rate_" in name and name != "partial_cooling_rate_maxwellian"):
+            continue  # not binary; a mixture (no a_2-corrected nu); no point cooling
         array = collector.array()
         # pad trailing dims that no record filled (every point failed)
         for k, dim in enumerate(dims):
@@ -193,7 +225,8 @@ def build_dataset(
                 pad[len(grid_shape) + k] = (0, want - have)
                 array = np.pad(array, pad, constant_values=np.nan)
         used_theory_dims.update(dims)
-        data_vars[f"theory_{name}"] = (grid_dims + dims, array, dict(THEORY_ATTRS.get(name, {})))
+        data_vars[f"theory_{name}"] = (grid_dims + dims, array, dict(
+            HARD_SPHERE_ATTRS[name] if hard_spheres else THEORY_ATTRS.get(name, {})))
     for dim in used_theory_dims:
         coords[dim] = (dim, np.asarray(theory_coords[dim]), names.attrs(dim))
 
@@ -208,7 +241,9 @@ def build_dataset(
             if values is not None and len(values) == size:
                 var_coords[dim] = np.asarray(values)
         base = name[: -len("_error")] if name.endswith("_error") else name
-        var_attrs = dict(THEORY_ATTRS.get(base, {}))
+        var_attrs = dict(THEORY_ATTRS.get(base, {}) or names.attrs(base))
+        if base in HARD_SPHERE_SIMULATION_SCALARS:
+            var_attrs = {"long_name": HARD_SPHERE_SIMULATION_SCALARS[base], "units": "1"}
         if name.endswith("_error"):
             var_attrs["long_name"] = f"standard error of the simulated {var_attrs.get('long_name', base)}"
         elif var_attrs:
@@ -237,6 +272,12 @@ def build_dataset(
         "constants": json.dumps(spec.constants),
         "base_config": json.dumps(spec.base, sort_keys=True),
         "theory_order": spec.order,
+        "kernel": spec.kernel,
+        "theory": (HARD_SPHERE_THEORY_NOTE if hard_spheres
+                   else "exact (the closed moment hierarchy of the Maxwell kernel)"),
+        "bound_scheme": " ; ".join(bound_schemes),
+        "durations_unit": ("collisions per particle (t_equilibrate, t_run, sample_every)"
+                           if hard_spheres else "time"),
         "n_points": spec.n_points,
         "n_ok": int(np.sum(status == "ok")),
         "n_failed": int(np.sum(status == "failed")),

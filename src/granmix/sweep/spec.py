@@ -35,12 +35,14 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..config import SIMULATION_KEYS, SIMULATION_SCHEMA, check_keys, did_you_mean, restitution_matrix
+from ..config import (HARD_SPHERE_REFUSED, SIMULATION_KEYS, SIMULATION_SCHEMA, check_keys,
+                      did_you_mean, restitution_matrix)
 from ..errors import ConfigError, ParameterError
 from ..resources import check_memory
 
 __all__ = [
     "CONTROL_KEYS",
+    "KERNEL_PARAMETERS",
     "PARAMETERS",
     "RULES",
     "Axis",
@@ -184,6 +186,12 @@ _MODEL_PARAMETERS = [
     Parameter("bath_temperature", _set_bath("temperature", "noise"), "T_b = D / Gamma at the point's Gamma (replaces a base noise)"),
     Parameter("tau_c", _set_whole("collisions", "tau_c"), "tau_c, mean time between collisions of one particle"),
     Parameter("dimension", _set_whole("mixture", "dimension"), "d, the number of velocity components", "integer"),
+    # the hard-sphere kernel's (refused for the Maxwell kernel: see KERNEL_PARAMETERS)
+    Parameter("diameters", _set_whole("mixture", "diameters"), "all diameters sigma_a "
+              "(hard spheres; one list per point)", "vector"),
+    Parameter("density", _set_whole("collisions", "density"), "number density n (hard spheres)"),
+    Parameter("contact_value", _set_whole("collisions", "contact_value"),
+              "contact value chi of the pair correlation (hard spheres, Enskog)"),
     # after the bath's own parameters: cooling = true removes the bath they set
     Parameter("cooling", _set_cooling, "true: no bath, the gas cools freely (its scaled HCS); "
               "false: the base's bath", "boolean"),
@@ -260,6 +268,18 @@ RULES: dict[str, Rule] = {
         ),
     )
 }
+
+#: The parameters of one collision kernel only, and why the other has no use for them.
+KERNEL_PARAMETERS: Mapping[str, Mapping[str, str]] = MappingProxyType({
+    "maxwell": MappingProxyType({
+        name: 'a parameter of the hard-sphere kernel; set [collisions] kernel = "hard_spheres"'
+        for name in ("diameters", "density", "contact_value")}),
+    "hard_spheres": MappingProxyType({
+        "tau_c": "the hard-sphere collision rate follows from density and diameters: sweep "
+                 "density (or diameters) instead",
+        **{key: f"the hard-sphere simulation {why}" for key, why in HARD_SPHERE_REFUSED.items()},
+    }),
+})
 
 #: [sweep] keys that control the sweep rather than name a parameter
 CONTROL_KEYS: dict[str, str] = {
@@ -428,6 +448,11 @@ class SweepSpec:
     chunk_size: int | None = None
     text: str = ""
 
+    @property
+    def kernel(self) -> str:
+        """The collision kernel of every point ("maxwell" or "hard_spheres")."""
+        return (self.base.get("collisions") or {}).get("kernel", "maxwell")
+
     # ---- geometry ---------------------------------------------------------
     @property
     def dims(self) -> tuple[str, ...]:
@@ -518,10 +543,15 @@ def parse_sweep(config: Mapping[str, Any], *, text: str = "", source: str = "swe
         raise ConfigError(f"[sweep] must be a table, got {type(sweep).__name__}")
     check_keys({**config, "sweep": sweep}, source=source)
     kernel = (config.get("collisions") or {}).get("kernel", "maxwell")
-    if kernel != "maxwell":
-        raise ConfigError(f"{source}: [collisions] kernel = {kernel!r}: granmix sweep runs the "
-                          "Maxwell kernel only; for hard spheres use granmix theory, simulate "
-                          "and show point by point")
+    if kernel not in KERNEL_PARAMETERS:
+        raise ConfigError(f"{source}: [collisions] kernel = {kernel!r}: expected one of "
+                          f"{', '.join(map(repr, KERNEL_PARAMETERS))}"
+                          f"{did_you_mean(str(kernel), KERNEL_PARAMETERS)}")
+    for name in sweep:
+        if name in KERNEL_PARAMETERS[kernel] and not (
+                name in ("replicas", "threads") and sweep[name] == 1):
+            raise ConfigError(f"[sweep] {name}: not for the {kernel!r} kernel: "
+                              f"{KERNEL_PARAMETERS[kernel][name]}")
 
     simulate = sweep.get("simulate", False)
     if not isinstance(simulate, bool):
@@ -583,7 +613,8 @@ def parse_sweep(config: Mapping[str, Any], *, text: str = "", source: str = "swe
     order = sweep.get("order")
     if order is None:
         # with simulations, the theory's orders match the measured mu_2 .. mu_2K
-        highest = (config.get("simulation") or {}).get("moments_order", 16)
+        highest = (config.get("simulation") or {}).get(
+            "moments_order", 8 if kernel == "hard_spheres" else 16)
         order = highest if simulate and isinstance(highest, int) else 8
     if isinstance(order, bool) or not isinstance(order, int) or order < 4 or order % 2:
         raise ConfigError(f"[sweep] order = {order!r}: expected an even integer >= 4")
