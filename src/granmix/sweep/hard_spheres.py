@@ -40,9 +40,9 @@ SONINE = ("first Sonine approximation, linearised in a_2 (van Noije & Ernst, Gra
 #: its long name and units, and its approximation (the ``approximation`` attribute).
 HARD_SPHERE_THEORY: Mapping[str, tuple[tuple[str, ...], str, str, str]] = {
     "temperature_maxwellian": (
-        ("species",), "granular temperature T_a (free cooling: T_a / T)", "energy", MAXWELLIAN),
+        ("species",), "granular temperature T_a (free cooling: T_a / T)", "energy (free cooling: 1)", MAXWELLIAN),
     "temperature_first_sonine": (
-        ("species",), "granular temperature T_a (free cooling: T_a / T)", "energy", SONINE),
+        ("species",), "granular temperature T_a (free cooling: T_a / T)", "energy (free cooling: 1)", SONINE),
     "temperature_ratio_maxwellian": ((), "temperature ratio T_1/T_2", "1", MAXWELLIAN),
     "temperature_ratio_first_sonine": ((), "temperature ratio T_1/T_2", "1", SONINE),
     "sonine_a2_first_sonine": (
@@ -126,8 +126,10 @@ def hard_sphere_theory_values(model) -> dict[str, Any]:
         out["temperature_ratio_first_sonine"] = (
             math.nan if t_son is None else float(t_son[0] / t_son[1]))
     # a_2: one species van Noije & Ernst's closed form, a mixture at its own Sonine T_a
-    a2 = _attempt(notes, "sonine_a2_first_sonine",
-                  lambda: [hs.sonine_a2(m)] if S == 1 else list(hs.sonine_mixture_a2(m)))
+    # (a mixture's at the Sonine temperatures, its default: solved once, above)
+    a2 = None if S > 1 and t_son is None else _attempt(
+        notes, "sonine_a2_first_sonine",
+        lambda: [hs.sonine_a2(m)] if S == 1 else list(hs.sonine_mixture_a2(m, t_son)))
     out["sonine_a2_first_sonine"] = nan if a2 is None else [float(a) for a in a2]
     nu_max = None
     if t_max is not None:
@@ -152,8 +154,12 @@ def hard_sphere_theory_values(model) -> dict[str, Any]:
         n_chi = m.collisions.density * m.collisions.contact_value
         z_max = _attempt(notes, "reduced_cooling_rate_maxwellian",
                          lambda: hs.hcs_cooling_rate(m, 1.0, sonine=False))
-        z_son = _attempt(notes, "reduced_cooling_rate_first_sonine",
-                         lambda: hs.hcs_cooling_rate(m, 1.0))
+        if S == 1:
+            z_son = _attempt(notes, "reduced_cooling_rate_first_sonine",
+                             lambda: hs.hcs_cooling_rate(m, 1.0))
+        else:  # hs.hcs_cooling_rate(m, 1.0), from the Sonine T_a / T and a_2 solved above
+            z_son = None if t_son is None or a2 is None else float(
+                np.dot(x, hs.sonine_cooling_rates(m, t_son, np.array(a2)) * t_son))
         # zeta / nu as theory --json: a mixture's nu Maxwellian in the Sonine value too
         nu_for_sonine = nu_son if S == 1 else nu_max
         out["reduced_cooling_rate_maxwellian"] = math.nan if z_max is None else z_max / n_chi

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import json
 from typing import Any, Mapping
 
 import numpy as np
@@ -14,6 +16,8 @@ __all__ = ["plot_sweep", "resolve_variables"]
 MAX_LEGEND_ENTRIES = 8
 #: Abscissae of the theory curve between the sweep's smallest and largest x.
 FINE_POINTS = 121
+#: The same for a hard-sphere sweep, whose approximations cost ~0.1 s a model.
+FINE_POINTS_HARD_SPHERES = 41
 
 
 def _names(dataset) -> list[str]:
@@ -28,14 +32,37 @@ def _names(dataset) -> list[str]:
     return sorted(names)
 
 
+#: The theories of a hard-sphere sweep, by the suffix of their variables: the legend's
+#: text and the line style (Maxwellian solid, first Sonine dashed).
+APPROXIMATIONS = {
+    "maxwellian": ("Maxwellian approximation", "-"),
+    "first_sonine": ("first Sonine approximation", "--"),
+}
+
+
+def _is_hard_spheres(dataset) -> bool:
+    return dataset.attrs.get("kernel") == "hard_spheres"
+
+
 def resolve_variables(dataset, y: str) -> dict[str, tuple[str, str | None]]:
     """``{"theory": (name, None), "simulation": (name, error name)}`` for a quantity ``y``.
 
     ``y`` is a quantity (``temperature_ratio``: both the theory and the
     simulation are drawn) or a variable's full name (``sim_sonine``,
-    ``wall_time``).
+    ``wall_time``). A hard-sphere sweep's theories are approximations: ``y`` then
+    gives ``"theory_maxwellian"`` (``theory_<y>_maxwellian``) and
+    ``"theory_first_sonine"`` (``theory_<y>_first_sonine``), where the sweep has them.
     """
     found: dict[str, tuple[str, str | None]] = {}
+    if _is_hard_spheres(dataset) and y not in dataset.data_vars:
+        for suffix in APPROXIMATIONS:
+            if f"theory_{y}_{suffix}" in dataset.data_vars:
+                found[f"theory_{suffix}"] = (f"theory_{y}_{suffix}", None)
+        if f"sim_{y}" in dataset.data_vars:
+            error = f"sim_{y}_error"
+            found["simulation"] = (f"sim_{y}", error if error in dataset.data_vars else None)
+        if found:
+            return found
     if y in dataset.data_vars:
         error = f"{y}_error" if f"{y}_error" in dataset.data_vars else None
         kind = "simulation" if y.startswith("sim_") else "theory"
@@ -59,6 +86,7 @@ SYMBOLS = {
     "r12": r"$r_{12}$", "x": r"$x$", "y": r"$y$", "m1": r"$m_1$", "m2": r"$m_2$",
     "friction": r"$\Gamma$", "noise": r"$D$", "bath_temperature": r"$T_b$", "tau_c": r"$\tau_c$",
     "n_particles": r"$N$", "species": "species", "order": r"$n$", "sonine_order": r"$n$",
+    "density": r"$n$", "contact_value": r"$\chi$", "dimension": r"$d$",
 }
 #: Axis labels with symbols; the NetCDF long_name (plain text) for anything else.
 MATH_LABELS = {
@@ -83,12 +111,27 @@ MATH_LABELS = {
     "moment": r"moment $\mu_n = \langle v^n\rangle$",
     "sonine": r"Sonine coefficient $a_n$",
     "wall_time": "wall time of a point",
+    "density": r"number density $n$",
+    "contact_value": r"contact value $\chi$",
+    "dimension": r"dimension $d$",
+    "sonine_a2": r"Sonine coefficient $a_2$",
+    "cooling_rate": r"cooling rate $\zeta/\nu$",
+    "reduced_cooling_rate": r"reduced cooling rate $\zeta/(n\chi\sqrt{T})$",
+    "collision_frequency": r"collision frequency $\nu$",
+    "partial_cooling_rate": r"partial cooling rate $\zeta_a$",
+    "acceptance_rate": "acceptance (collisions per candidate)",
+    "violation_rate": "bound violations per collision",
+}
+#: A hard-sphere sweep's labels where they differ (T_a in any d: m_a <|v_a|^2> / d).
+HARD_SPHERE_LABELS = {
+    "temperature": r"temperature $T_a = m_a\langle|\mathbf{v}_a|^2\rangle/d$",
 }
 
 
-def _label(coord_or_var, fallback: str) -> str:
+def _label(coord_or_var, fallback: str, *, hard_spheres: bool = False) -> str:
     attrs = getattr(coord_or_var, "attrs", {})
-    text = MATH_LABELS.get(fallback) or attrs.get("long_name", fallback)
+    text = ((HARD_SPHERE_LABELS.get(fallback) if hard_spheres else None)
+            or MATH_LABELS.get(fallback) or attrs.get("long_name", fallback))
     units = attrs.get("units")
     if units and units != "1":
         text = f"{text} [{units}]"
@@ -162,13 +205,17 @@ class _FineTheory:
     def __init__(self, dataset, x: str, quantity: str, full=None):
         from ..config import SWEEP_MODEL_KEYS
         from .evaluate import THEORY_DIMS
+        from .hard_spheres import HARD_SPHERE_THEORY_DIMS
 
         self.dataset, self.x, self.quantity = dataset, x, quantity
         self.full = dataset if full is None else full  # before the selection: every label
         self.spec = _point_spec(dataset)
         self.reason = None
+        self.hard_spheres = _is_hard_spheres(dataset)
+        table = HARD_SPHERE_THEORY_DIMS if self.hard_spheres else THEORY_DIMS
+        self.cache: dict = {}  # a grid point's theory, shared by the lines drawn from it
         xs = np.asarray(dataset[x].values)
-        if quantity not in THEORY_DIMS or quantity == "finite_size_temperature":
+        if quantity not in table or quantity == "finite_size_temperature":
             self.reason = "it depends on each simulation's particles and window"
         elif x not in SWEEP_MODEL_KEYS:
             self.reason = f"{x} is not a model parameter: the theory does not depend on it"
@@ -178,19 +225,37 @@ class _FineTheory:
             self.reason = f"{x} is not a numeric axis of several values"
         if self.reason is None:
             low, high = float(np.min(xs)), float(np.max(xs))
-            self.grid = (np.geomspace(low, high, FINE_POINTS) if _is_geometric(np.sort(xs))
-                         else np.linspace(low, high, FINE_POINTS))
+            # the hard-sphere approximations solve nonlinear equations (~0.1 s a model)
+            points = FINE_POINTS_HARD_SPHERES if self.hard_spheres else FINE_POINTS
+            self.grid = (np.geomspace(low, high, points) if _is_geometric(np.sort(xs))
+                         else np.linspace(low, high, points))
             self.grid = np.union1d(self.grid, xs.astype(float))  # through the sweep's points
-            self.dims = THEORY_DIMS[quantity]
+            self.dims = table[quantity]
+
+    def theory(self, constants: dict):
+        """The theory values of the model with these sweep constants (cached)."""
+        from ..config import model_from_config
+        from .evaluate import theory_values
+        from .hard_spheres import hard_sphere_theory_values
+
+        key = json.dumps(constants, sort_keys=True, default=str)
+        if key not in self.cache:
+            spec = copy.copy(self.spec)
+            spec.constants = constants
+            try:
+                config = spec.config(0)
+                model = model_from_config({k: v for k, v in config.items()
+                                           if k in ("mixture", "bath", "collisions")})
+                self.cache[key] = (hard_sphere_theory_values(model) if self.hard_spheres
+                                   else theory_values(model, spec.order))
+            except Exception:  # a refused model or no stationary state: a gap in the line
+                self.cache[key] = None
+        return self.cache[key]
 
     def values(self, line_array, pick: Mapping[str, Any]):
         """The theory on :attr:`grid` for the line whose (selected) theory array is
         ``line_array``; None where a model of the grid is refused (then the line is
         drawn through the sweep's points)."""
-        import copy
-
-        from ..config import model_from_config
-        from .evaluate import theory_values
         from .spec import PARAMETERS
 
         data = self.dataset
@@ -214,16 +279,11 @@ class _FineTheory:
                 return None
             index.append(np.atleast_1d(self.full[dim].values).tolist().index(_scalar(coordinate.values)))
         out = np.full(len(self.grid), np.nan)
-        spec = copy.copy(self.spec)
         for k, value in enumerate(self.grid):
-            spec.constants = {**self.spec.constants, **fixed, self.x: float(value)}
-            try:
-                config = spec.config(0)
-                model = model_from_config({key: v for key, v in config.items()
-                                           if key in ("mixture", "bath", "collisions")})
-                result = theory_values(model, spec.order)[self.quantity]
-            except Exception:  # a refused model or no stationary state: a gap in the line
+            values = self.theory({**self.spec.constants, **fixed, self.x: float(value)})
+            if values is None or self.quantity not in values:
                 continue
+            result = values[self.quantity]
             for i in index:
                 result = result[i]
             out[k] = float(result)
@@ -275,6 +335,13 @@ def plot_sweep(
         raise ParameterError(f"--hue {hue}: not a dimension of the sweep; it has {', '.join(dataset.dims)}")
     if hue == x:
         raise ParameterError(f"--hue {hue}: must differ from --x")
+    if (_is_hard_spheres(dataset) and "sim_sonine" in dataset.data_vars
+            and "sim_sonine_a2" not in dataset.data_vars
+            and 2 in np.atleast_1d(dataset["sonine_order"].values)):
+        # a_2 beside its first Sonine approximation (theory_sonine_a2_first_sonine)
+        dataset = dataset.assign({
+            name.replace("sonine", "sonine_a2"): dataset[name].sel(sonine_order=2, drop=True)
+            for name in ("sim_sonine", "sim_sonine_error") if name in dataset.data_vars})
     unselected = dataset
     dataset = _select(dataset, sel)
     variables = resolve_variables(dataset, y)
@@ -312,12 +379,21 @@ def plot_sweep(
             norm = matplotlib.colors.LogNorm(float(min(hue_values)), float(max(hue_values)))
         colorbar = matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis")
         colors = [colorbar.to_rgba(float(v)) for v in hue_values]
-    fine = None
-    at_points_only = False
-    if "theory" in variables:
-        name = variables["theory"][0]
-        fine = _FineTheory(dataset, x, name[len("theory_"):] if name.startswith("theory_") else name,
-                           full=unselected)
+    # the theory lines: the exact theory, or a hard-sphere sweep's approximations
+    theories = []  # (variable, legend text, line style)
+    for key, (name, _) in variables.items():
+        if key == "theory":
+            theories.append((name, "exact theory", "-"))
+        elif key.startswith("theory_"):
+            text, style = APPROXIMATIONS[key[len("theory_"):]]
+            theories.append((name, text, style))
+    fine = {}  # per theory variable: its theory on a fine grid of x (one cache for all)
+    cache: dict = {}
+    at_points_only = {}
+    for name, _, _ in theories:
+        fine[name] = _FineTheory(dataset, x, name[len("theory_"):], full=unselected)
+        fine[name].cache = cache
+        at_points_only[name] = False
     for k, value in enumerate(hue_values):
         color = colors[k % len(colors)]
         label = (None if value is None or colorbar is not None
@@ -327,18 +403,21 @@ def plot_sweep(
         def picked(array):
             return array.sel({d: v for d, v in pick.items() if d in array.dims})
         shown = False
-        if "theory" in variables:
-            array, _ = prepared(variables["theory"][0])
+        for name, _, style in theories:
+            array, _ = prepared(name)
             line_array = picked(array)
             line = np.asarray(line_array.transpose(x, ...).values, dtype=float).reshape(len(xs))
-            fine_line = None if fine is None or fine.reason else fine.values(line_array, pick)
+            grid = fine[name]
+            fine_line = None if grid.reason else grid.values(line_array, pick)
+            this = None if shown else label
             if fine_line is not None:
-                ax.plot(fine.grid, fine_line, "-", color=color, label=label, linewidth=1.6, zorder=2)
+                ax.plot(grid.grid, fine_line, linestyle=style, color=color, label=this,
+                        linewidth=1.6, zorder=2)
             else:
                 order = np.argsort(xs)
-                ax.plot(xs[order], line[order], "-", color=color, label=label, linewidth=1.6,
-                        zorder=2)
-                at_points_only = True
+                ax.plot(xs[order], line[order], linestyle=style, color=color, label=this,
+                        linewidth=1.6, zorder=2)
+                at_points_only[name] = True
             shown = True
         if "simulation" in variables:
             name, error_name = variables["simulation"]
@@ -353,23 +432,25 @@ def plot_sweep(
                         label=None if shown else label)
     if logx if logx is not None else _is_geometric(xs):
         ax.set_xscale("log")
-    ax.set_xlabel(_label(dataset[x], x))
+    hard_spheres = _is_hard_spheres(dataset)
+    ax.set_xlabel(_label(dataset[x], x, hard_spheres=hard_spheres))
     first = next(iter(variables.values()))[0]
-    ax.set_ylabel(_label(dataset[first], y).replace("simulated ", ""))
+    ax.set_ylabel(_label(dataset[first], y, hard_spheres=hard_spheres).replace("simulated ", ""))
     handles, labels = ax.get_legend_handles_labels()
     from matplotlib.lines import Line2D
 
-    theory_text = "exact theory"
-    if at_points_only and fine is not None:
-        theory_text += f" (at the sweep's points: {fine.reason or 'a model was refused'})"
-    if len(variables) == 2:
-        handles += [Line2D([], [], color="0.3", linestyle="-", linewidth=1.6),
-                    Line2D([], [], color="0.3", marker="o", markerfacecolor="white",
-                           markeredgewidth=1.2, linestyle="none")]
-        labels += [theory_text, "simulation (± 1 s.e.)"]
-    elif "theory" in variables and at_points_only:
-        handles.append(Line2D([], [], color="0.3", linestyle="-", linewidth=1.6))
-        labels.append(theory_text)
+    styles = []  # the legend's key to the styles, where the lines' colours name the hue
+    for name, text, style in theories:
+        if at_points_only[name]:
+            text += f" (at the sweep's points: {fine[name].reason or 'a model was refused'})"
+        styles.append((Line2D([], [], color="0.3", linestyle=style, linewidth=1.6), text))
+    if "simulation" in variables:
+        styles.append((Line2D([], [], color="0.3", marker="o", markerfacecolor="white",
+                              markeredgewidth=1.2, linestyle="none"),
+                       ("DSMC (exact, ± 1 s.e.)" if hard_spheres else "simulation (± 1 s.e.)")))
+    if len(styles) > 1 or any(at_points_only.values()):
+        handles += [h for h, _ in styles]
+        labels += [t for _, t in styles]
     if handles:
         ax.legend(handles, labels, frameon=False)
     if colorbar is not None:

@@ -36,7 +36,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ..config import (HARD_SPHERE_REFUSED, SIMULATION_KEYS, SIMULATION_SCHEMA, check_keys,
-                      did_you_mean, restitution_matrix)
+                      did_you_mean, hard_sphere_settings_values, restitution_matrix)
 from ..errors import ConfigError, ParameterError
 from ..resources import check_memory
 
@@ -552,6 +552,11 @@ def parse_sweep(config: Mapping[str, Any], *, text: str = "", source: str = "swe
                 name in ("replicas", "threads") and sweep[name] == 1):
             raise ConfigError(f"[sweep] {name}: not for the {kernel!r} kernel: "
                               f"{KERNEL_PARAMETERS[kernel][name]}")
+    if kernel == "hard_spheres":
+        try:  # the base's [simulation] keys, before any point runs
+            hard_sphere_settings_values(config.get("simulation") or {})
+        except ParameterError as error:
+            raise ConfigError(f"{source}: {error}") from None
 
     simulate = sweep.get("simulate", False)
     if not isinstance(simulate, bool):
