@@ -4,13 +4,18 @@ The data are computed here (the figures module imports no theory): per species t
 simulated histogram of v against the exact :math:`P_a(v)`, optional Sonine truncations,
 and the derived tail (exponential for Gamma = 0, the bath's Gaussian for Gamma > 0);
 below, each simulated moment over its exact value.
+
+A hard-sphere run (no exact theory, no histograms: its observables are snapshot
+moments) is drawn by :func:`hard_sphere_moment_data`: the measured moments over
+their Maxwellian values against the APPROXIMATE theory.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["distribution_items", "run_plot_data", "sonine_orders_argument"]
+__all__ = ["distribution_items", "hard_sphere_moment_data", "run_plot_data",
+           "sonine_orders_argument"]
 
 
 def sonine_orders_argument(text: str) -> list[int]:
@@ -101,3 +106,61 @@ def run_plot_data(dataset, *, sonine_orders=()) -> dict:
         moments.append({"label": f"species {a + 1}", "order": orders, "ratio": value / exact,
                         "error": error / np.abs(exact)})
     return {"species": items, "moments": moments}
+
+
+def hard_sphere_moment_data(dataset) -> dict:
+    """The keyword arguments of :func:`granmix.figures.curve_figure` for a hard-sphere run.
+
+    Per species the measured :math:`\langle c^{2k}\rangle / \langle c^{2k}\rangle_M`,
+    :math:`\mathbf c = \mathbf v/\sqrt{2T_a/m_a}`, against k = 2 .. K: from the run's
+    moments, :math:`\mu_k / [(2\mu_1/d)^k\,\Gamma(d/2 + k)/\Gamma(d/2)]` with
+    :math:`\mu_k = \langle|\mathbf v|^{2k}\rangle` (1 at k = 1 by construction); its error
+    the moments' standard errors of :math:`\mu_k` and :math:`\mu_1` in quadrature (their
+    positive correlation left out: conservative). Beside them the Maxwellian
+    approximation (1) and the first Sonine approximation,
+    :math:`f_M(c)[1 + a_2 S_2(c^2)]` with the theory's :math:`a_2`, whose moments are
+    :math:`1 + a_2\,k(k-1)/2` in any d (:math:`\langle x^k S_2(x)\rangle_M = \binom k2
+    \langle x^k\rangle_M`, :math:`x = c^2`).
+    """
+    from math import lgamma
+
+    from ..errors import ParameterError
+    from ..simulation.run_file import model_of
+    from ..theory import hard_spheres as hs
+
+    model = model_of(dataset).as_float()
+    d = int(model.dimension)
+    h = d / 2
+    orders = [int(n) for n in dataset["order"].values]
+    ks = np.array([n // 2 for n in orders])
+    fine_k = np.arange(1, ks.max() + 1)
+    try:
+        a2 = ([hs.sonine_a2(model)] if model.n_species == 1
+              else [float(a) for a in hs.sonine_mixture_a2(model)])
+    except ParameterError:  # the approximation has no solution here: drawn without it
+        a2 = None
+    lines = [{"x": fine_k, "y": np.ones(len(fine_k)), "label": "Maxwellian approximation",
+              "color": "0.45", "linestyle": ":", "linewidth": 1.0, "key": "maxwellian"}]
+    points = []
+    colors = ("#1f5fa8", "#c0392b", "#2e8b57", "#8e44ad")
+    for a in range(model.n_species):
+        color = colors[a % len(colors)]
+        mu = np.asarray(dataset["moment"].isel(species=a).values, dtype=float)
+        error = np.asarray(dataset["moment_error"].isel(species=a).values, dtype=float)
+        log_maxwell = ks * np.log(2 * mu[0] / d) + np.array([lgamma(h + k) - lgamma(h)
+                                                             for k in ks])
+        ratio = mu / np.exp(log_maxwell)
+        relative = np.sqrt((error / mu) ** 2 + (ks * error[0] / mu[0]) ** 2)
+        keep = ks >= 2
+        species = f"species {a + 1}" if model.n_species > 1 else "DSMC"
+        if a2 is not None:
+            lines.append({"x": fine_k, "y": 1 + a2[a] * fine_k * (fine_k - 1) / 2,
+                          "label": f"first Sonine approximation"
+                                   + (f", species {a + 1}" if model.n_species > 1 else ""),
+                          "color": color, "linestyle": "--", "key": f"species {a + 1}"})
+        points.append({"x": ks[keep], "y": ratio[keep], "error": (ratio * relative)[keep],
+                       "key": f"species {a + 1}", "color": color,
+                       "label": f"DSMC, {species}" if model.n_species > 1 else "DSMC"})
+    return {"x_label": r"moment index $k$",
+            "y_label": r"$\langle c^{2k}\rangle / \langle c^{2k}\rangle_{\mathrm{M}}$",
+            "lines": lines, "points": points, "reference": 1.0}

@@ -188,14 +188,36 @@ def _selection(items: list[str]) -> dict:
 
 def _plot_run(dataset, args: argparse.Namespace, out, kind: str) -> int:
     """``granmix plot RUN.nc``: one simulation against the exact theory (paper style)."""
-    import io
-
     from .. import figures
-    from ..io import atomic_write_bytes
     from .plot_run import run_plot_data, sonine_orders_argument
 
     data = run_plot_data(dataset, sonine_orders=sonine_orders_argument(args.sonine_orders))
     figure = figures.velocity_figure(title=f"granmix run {args.sweep_nc}", **data)
+    _write_figure(figure, args, out, kind)
+    return 0
+
+
+def _plot_hard_sphere_run(dataset, args: argparse.Namespace, out, kind: str) -> int:
+    """``granmix plot RUN.nc`` for a hard-sphere run: its moments over the Maxwellian's
+    against the approximations (:func:`granmix.cli.plot_run.hard_sphere_moment_data`)."""
+    from .. import figures
+    from .plot_run import hard_sphere_moment_data
+
+    if args.sonine_orders:
+        raise ParameterError(f"--sonine-orders {args.sonine_orders}: a hard-sphere run has no "
+                             "exact P_a(v) to truncate; leave it out")
+    figure = figures.curve_figure(title=f"granmix run {args.sweep_nc}",
+                                  **hard_sphere_moment_data(dataset))
+    _write_figure(figure, args, out, kind)
+    return 0
+
+
+def _write_figure(figure, args, out, kind: str) -> None:
+    import io
+
+    from .. import figures
+    from ..io import atomic_write_bytes
+
     if kind in ("png", "pdf"):
         png, pdf = figures.render(figure, metadata={"Subject": f"granmix plot {args.sweep_nc}"})
         content = png if kind == "png" else pdf
@@ -205,7 +227,6 @@ def _plot_run(dataset, args: argparse.Namespace, out, kind: str) -> int:
         content = buffer.getvalue()
     atomic_write_bytes(out, content, force=args.force)
     print(f"granmix plot: wrote {out}")
-    return 0
 
 
 def run_plot(args: argparse.Namespace) -> int:
@@ -229,11 +250,8 @@ def run_plot(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as error:
         raise ParameterError(f"{path}: not a readable NetCDF sweep ({error})") from None
     if dataset.attrs.get("title") != "granmix parameter sweep":
-        if dataset.attrs.get("kernel") == "hard_spheres":
-            raise ParameterError(
-                f"{path}: a run of the 'hard_spheres' kernel: granmix plot draws Maxwell-kernel "
-                "runs (histograms against the exact distributions) only; granmix show prints "
-                "this run against the approximate theory")
+        if dataset.attrs.get("kernel") == "hard_spheres" and "moment" in dataset:
+            return _plot_hard_sphere_run(dataset, args, out, kind)
         if "model" in dataset.attrs and "histogram_v" in dataset:
             return _plot_run(dataset, args, out, kind)
         raise ParameterError(f"{path}: not written by granmix sweep or granmix simulate")
