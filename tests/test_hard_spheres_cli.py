@@ -199,18 +199,6 @@ def test_simulate_refuses_what_the_scheme_has_no_use_for(mixture, tmp_path, caps
     assert not (tmp_path / "run.nc").exists()
 
 
-def test_sweep_and_plot_refuse_the_kernel_in_one_line(mixture, tmp_path, capsys):
-    sweep = tmp_path / "sweep.toml"
-    sweep.write_text(MIXTURE + "[sweep]\nr = [0.8, 0.9]\n")
-    one_line_error(capsys, main(["sweep", str(sweep), "--out", str(tmp_path / "s.nc")]),
-                   "[collisions] kernel = 'hard_spheres': granmix sweep runs the Maxwell kernel "
-                   "only")
-    run = tmp_path / "run.nc"
-    assert main(["simulate", str(mixture), "--out", str(run), "--quiet"]) == 0
-    one_line_error(capsys, main(["plot", str(run), "--out", str(tmp_path / "run.png")]),
-                   "a run of the 'hard_spheres' kernel: granmix plot draws Maxwell-kernel runs")
-
-
 # --------------------------------------------------------------------------
 # granmix simulate and show, end to end (in this process: seconds)
 # --------------------------------------------------------------------------

@@ -138,7 +138,9 @@ def theory_summary(model) -> dict[str, Any]:
         out["reduced_collision_frequency"] = {"value": nu / n_chi, "approximation": nu_label,
                                               "definition": "nu / (n chi sqrt(T))"}
         out["haff"] = {"law": "T(t) = T(0) / (1 + t / t_0)^2, t_0 = 2 / zeta(T(0))",
-                       "t_0_at_unit_temperature": 2 / zeta, "approximation": label,
+                       # elastic spheres do not cool: t_0 is infinite
+                       "t_0_at_unit_temperature": 2 / zeta if zeta > 0 else math.inf,
+                       "approximation": label,
                        "definition": "t_0 at T(0) = 1 (t_0 scales as 1/sqrt(T(0)))"}
     return out
 

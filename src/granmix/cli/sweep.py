@@ -27,6 +27,14 @@ restitution, friction, noise, bath_temperature, tau_c, dimension (d = 1, 2, ..),
 cooling = [false, true] (true: no bath, the homogeneous cooling state: T_a/T_g,
 moments at T_g = 1, theory_cooling_rate and theory_tail_exponent), and any
 [simulation] key (n_particles, t_run, replicas, scheme, ...) with simulate = true.
+Hard spheres ([collisions] kernel = "hard_spheres"): the same axes but tau_c,
+plus diameters (one list per point), density and contact_value; the theory
+variables are APPROXIMATIONS and say which in their names (theory_<q>_maxwellian,
+theory_<q>_first_sonine: temperature, temperature_ratio, sonine_a2, cooling_rate,
+...), NaN with the reason in theory_notes where one has no solution; with
+simulate = true each point runs the exact DSMC (t_equilibrate, t_run and
+sample_every in collisions per particle; no dt, replicas, threads, histograms),
+keeping sim_acceptance_rate and sim_violation_rate beside the estimates.
 Rules: rule = "restitution_asymmetry" with axis x (r22 = r11 - x,
 r12 = (r11 + r22)/2); rule = "restitution_ratio" with axis y (r22 = y r11).
 Other keys: combine = "zip", order, chunk_size.
@@ -66,13 +74,18 @@ def register(subparsers) -> None:
         "plot", help=PLOT_HELP, description=sentence(PLOT_HELP) + ".",
     )
     plot.add_argument("sweep_nc", metavar="FILE.nc",
-                      help="a sweep (written by 'granmix sweep': needs --x and --y) or a run "
-                           "(written by 'granmix simulate': its histograms against the exact "
-                           "P_a(v) and the derived tails, its moments against the theory)")
+                      help="a sweep (written by 'granmix sweep': needs --x and --y; hard "
+                           "spheres: the Maxwellian (solid) and first Sonine (dashed) "
+                           "approximations beside the DSMC) or a run (written by 'granmix "
+                           "simulate': its histograms against the exact P_a(v) and the derived "
+                           "tails, its moments against the theory; hard spheres: its moments "
+                           "<c^2k> over the Maxwellian's against the approximations)")
     plot.add_argument("--x", help="the sweep axis on the abscissa (sweeps)")
     plot.add_argument("--y",
                       help="a quantity (temperature_ratio, temperature, moment, sonine, "
-                           "global_temperature, wall_time) or a variable's full name (sweeps)")
+                           "global_temperature, wall_time; hard spheres also sonine_a2, "
+                           "cooling_rate, acceptance_rate, ...) or a variable's full name "
+                           "(sweeps)")
     plot.add_argument("--sonine-orders", metavar="N1,N2,..", default="",
                       help="a run: also draw these Sonine truncations of P_a(v) (e.g. 2,4,8)")
     plot.add_argument("--hue", help="a dimension drawn as one line per value")
