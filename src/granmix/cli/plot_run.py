@@ -109,7 +109,7 @@ def run_plot_data(dataset, *, sonine_orders=()) -> dict:
 
 
 def hard_sphere_moment_data(dataset) -> dict:
-    """The keyword arguments of :func:`granmix.figures.curve_figure` for a hard-sphere run.
+    r"""The keyword arguments of :func:`granmix.figures.curve_figure` for a hard-sphere run.
 
     Per species the measured :math:`\langle c^{2k}\rangle / \langle c^{2k}\rangle_M`,
     :math:`\mathbf c = \mathbf v/\sqrt{2T_a/m_a}`, against k = 2 .. K: from the run's
@@ -155,7 +155,7 @@ def hard_sphere_moment_data(dataset) -> dict:
         species = f"species {a + 1}" if model.n_species > 1 else "DSMC"
         if a2 is not None:
             lines.append({"x": fine_k, "y": 1 + a2[a] * fine_k * (fine_k - 1) / 2,
-                          "label": f"first Sonine approximation"
+                          "label": "first Sonine approximation"
                                    + (f", species {a + 1}" if model.n_species > 1 else ""),
                           "color": color, "linestyle": "--", "key": f"species {a + 1}"})
         points.append({"x": ks[keep], "y": ratio[keep], "error": (ratio * relative)[keep],

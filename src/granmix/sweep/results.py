@@ -12,6 +12,16 @@ standard errors, and per point ``status`` ("ok", "failed", or "missing" for
 a point not computed), ``error`` (the message of a failed point), ``warnings`` (what the point
 warned about, e.g. simulation batches shorter than the relaxation time),
 ``wall_time`` and ``cpu_time`` (seconds) and ``point_index`` (the index that seeds it).
+
+A hard-sphere sweep (attribute ``kernel = "hard_spheres"``) has no exact theory:
+its ``theory_<name>`` are the approximations of
+:data:`granmix.sweep.hard_spheres.HARD_SPHERE_THEORY`, each named for its
+approximation (``_maxwellian``, ``_first_sonine``) and with an ``approximation``
+attribute, the per-point ``theory_notes`` (why one is NaN), and beside the
+simulated estimates ``sim_acceptance_rate``, ``sim_violation_rate``,
+``sim_violations`` and ``sim_n_collisions``; its attributes ``theory`` (that the
+theory is approximate), ``bound_scheme`` and ``durations_unit`` (collisions per
+particle).
 """
 
 from __future__ import annotations
