@@ -124,6 +124,38 @@ def test_simulation_sweep_on_two_workers_equals_the_serial_sweep(tmp_path, sched
 
 
 @pytest.mark.integration
+def test_hard_sphere_sweep_on_two_workers_equals_the_serial_sweep(tmp_path, scheduler_address):
+    path = tmp_path / "spheres.toml"
+    path.write_text(textwrap.dedent("""\
+        [mixture]
+        masses = [1.0, 4.0]
+        fractions = [0.5, 0.5]
+        restitution = 0.8
+        diameters = [1.0, 1.0]
+        dimension = 3
+        [collisions]
+        kernel = "hard_spheres"
+        density = 1.0
+        [simulation]
+        n_particles = 60
+        t_equilibrate = 1
+        t_run = 4
+        batches = 2
+        [sweep]
+        r = [0.6, 0.7, 0.8, 0.9]
+        simulate = true
+        seed = 7
+    """))
+    spec = load_sweep(path)
+    on_cluster = run_sweep(spec, scheduler=scheduler_address, progress=False, echo=None)
+    serial = run_sweep(spec, serial=True, progress=False, echo=None)
+    assert (on_cluster.status == "ok").all()
+    # the same seed gives the same numbers whatever the workers
+    xr.testing.assert_identical(_numbers(on_cluster), _numbers(serial))
+    assert np.isfinite(on_cluster.sim_acceptance_rate).all()
+
+
+@pytest.mark.integration
 def test_theory_sweep_in_chunks_on_the_cluster(tmp_path, scheduler_address, monkeypatch):
     path = _sweep_file(tmp_path, """
         zeta = {logspace = [-1, 1, 50]}

@@ -114,7 +114,7 @@ SWEEP_MODEL_KEYS = frozenset({
 })
 
 #: [simulation] keys the hard-sphere DSMC reads, and the name of each in
-#: :class:`granmix.simulation.hard_spheres.HardSphereSettings`; its durations count
+#: ``granmix.simulation.hard_spheres.HardSphereSettings``; its durations count
 #: collisions per particle (the kernel has no fixed collision time). ``scheme``
 #: ("exact" only), ``initial_temperatures`` (all equal) and ``replicas``/``threads``
 #: (1 only) are read by :func:`hard_sphere_settings_values` too.

@@ -6,12 +6,12 @@ theory value of a point carries the name of its approximation in its own name,
 ``<quantity>_first_sonine`` (the first Sonine approximation, linearised in the
 :math:`a_2`: van Noije & Ernst 1998, Garzó & Dufty 1999 for mixtures), with the
 meanings of ``granmix theory --json`` for the same model
-(:func:`granmix.cli.hard_spheres.theory_summary`): in free cooling temperatures
+(``granmix.cli.hard_spheres.theory_summary``): in free cooling temperatures
 are :math:`T_a/T` and rates those at :math:`T = 1`. An approximation the theory
 refuses for a point (its equations have no solution) is NaN there, and the reason
 is kept in the point's ``theory_notes``.
 
-The simulation is :class:`granmix.simulation.hard_spheres.HardSphereRun`, its
+The simulation is ``granmix.simulation.hard_spheres.HardSphereRun``, its
 settings the point's ``[simulation]`` mapped by
 :func:`granmix.config.hard_sphere_settings_values` (durations ``t_equilibrate``,
 ``t_run`` and ``sample_every`` in collisions per particle), its seed the point's.
@@ -174,7 +174,7 @@ def hard_sphere_theory_values(model) -> dict[str, Any]:
 
 
 def run_hard_sphere_simulation(model, settings_mapping: Mapping[str, Any], seed: int):
-    """The run file (:class:`xarray.Dataset`) of one :class:`HardSphereRun` with the point's seed."""
+    """The run file (:class:`xarray.Dataset`) of one ``HardSphereRun`` with the point's seed."""
     from ..config import hard_sphere_settings_values
     from ..simulation.hard_spheres import HardSphereRun, HardSphereSettings
 
