@@ -660,3 +660,17 @@ def test_plot_says_when_the_theory_is_drawn_at_the_sweep_points_only():
     figure = plot_sweep(dataset, x="tau_c", y="temperature_ratio")
     legend = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
     assert any("at the sweep's points" in text for text in legend)
+
+
+def test_the_fine_theory_line_follows_a_selected_axis():
+    """--sel r=0.9 draws the theory at r = 0.9 (not at the base config's r)."""
+    from granmix.sweep import plot_sweep
+
+    spec = spec_of("zeta = [0.5, 1.0, 2.0]\nr = [0.5, 0.9]\n")
+    ds = run_sweep(spec, serial=True, progress=False, echo=None)
+    for r in (0.5, 0.9):
+        line = plot_sweep(ds, x="zeta", y="temperature_ratio", sel={"r": r}).axes[0].get_lines()[0]
+        x, y = line.get_xdata(), line.get_ydata()
+        at_points = [float(y[np.argmin(np.abs(x - z))]) for z in ds.zeta.values]
+        assert at_points == pytest.approx(ds.theory_temperature_ratio.sel(r=r).values.tolist(),
+                                          rel=1e-12)

@@ -260,7 +260,9 @@ class _FineTheory:
 
         data = self.dataset
         fixed = {}
-        for dim in data.dims:
+        # every axis of the sweep, also those --sel fixed (a scalar coordinate after the
+        # selection, no longer a dimension of ``data``)
+        for dim in self.full.dims:
             if dim == self.x or dim not in PARAMETERS:
                 continue
             if dim in pick:
