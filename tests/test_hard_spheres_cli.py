@@ -187,7 +187,9 @@ def test_a_wrong_kernel_in_the_file_is_one_line(tmp_path, capsys):
     (["--threads", "2"], "(--threads): the hard-sphere simulation runs on one thread"),
     (["--scheme", "paper"], "the hard-sphere simulation has the scheme 'exact' only"),
     (["--dt", "0.1"], "(--dt): the hard-sphere simulation has no time step"),
-    (["--histogram-bins", "10"], "records no histograms"),
+    (["--histogram-v-max", "10"], "records histograms of c = (v - u) / sqrt(2 T_a / m_a) "
+                                  "only (histogram_c_max), none of v"),
+    (["--histogram-bins", "0"], "histogram_bins = 0: expected an integer in [1, 100000]"),
     (["--initial-temperatures", "1,2"], "starts every species at one temperature"),
     (["--moments-order", "2"], "moments_order = 2: expected an even integer in [4, 64]"),
     (["--n-particles", "3"], "n_particles = 3: expected an integer in [4, 2^31)"),

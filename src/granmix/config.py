@@ -121,7 +121,8 @@ SWEEP_MODEL_KEYS = frozenset({
 HARD_SPHERE_SETTINGS: Mapping[str, str] = MappingProxyType({
     "n_particles": "n_particles", "seed": "seed", "batches": "batches",
     "moments_order": "moments_order", "checkpoint_every": "checkpoint_every",
-    "t_equilibrate": "equilibrate", "t_run": "run", "sample_every": "sample_every"})
+    "t_equilibrate": "equilibrate", "t_run": "run", "sample_every": "sample_every",
+    "histogram_bins": "histogram_bins", "histogram_c_max": "histogram_c_max"})
 
 #: [simulation] keys the hard-sphere DSMC has no use for, and why (one line each)
 HARD_SPHERE_REFUSED: Mapping[str, str] = MappingProxyType({
@@ -129,9 +130,8 @@ HARD_SPHERE_REFUSED: Mapping[str, str] = MappingProxyType({
     "replicas": "runs one system (no replicas: use more particles or a longer run)",
     "threads": "runs on one thread",
     "initial_state": "starts from Maxwellians (no earlier run's final state)",
-    "histogram_bins": "records no histograms",
-    "histogram_c_max": "records no histograms",
-    "histogram_v_max": "records no histograms",
+    "histogram_v_max": "records histograms of c = (v - u) / sqrt(2 T_a / m_a) only "
+                       "(histogram_c_max), none of v",
 })
 
 
@@ -168,7 +168,7 @@ def hard_sphere_settings_values(section: Mapping[str, Any], *, where=None) -> di
             raise ParameterError(f"{where(key, value)}: not a [simulation] key"
                                  f"{did_you_mean(str(key), HARD_SPHERE_SETTINGS)}")
         values[HARD_SPHERE_SETTINGS[key]] = value
-    for key in ("equilibrate", "run", "sample_every", "checkpoint_every"):
+    for key in ("equilibrate", "run", "sample_every", "checkpoint_every", "histogram_c_max"):
         value = values.get(key)
         if isinstance(value, int) and not isinstance(value, bool):
             values[key] = float(value)

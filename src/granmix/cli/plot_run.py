@@ -5,17 +5,18 @@ simulated histogram of v against the exact :math:`P_a(v)`, optional Sonine trunc
 and the derived tail (exponential for Gamma = 0, the bath's Gaussian for Gamma > 0);
 below, each simulated moment over its exact value.
 
-A hard-sphere run (no exact theory, no histograms: its observables are snapshot
-moments) is drawn by :func:`hard_sphere_moment_data`: the measured moments over
-their Maxwellian values against the APPROXIMATE theory.
+A hard-sphere run (no exact theory) is drawn against the APPROXIMATE theory: the
+snapshots' distribution of :math:`|\\mathbf c|` (:func:`hard_sphere_distribution_data`),
+or, for a run file without histograms, the measured moments over their Maxwellian
+values (:func:`hard_sphere_moment_data`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["distribution_items", "hard_sphere_moment_data", "run_plot_data",
-           "sonine_orders_argument"]
+__all__ = ["distribution_items", "hard_sphere_distribution_data", "hard_sphere_moment_data",
+           "run_plot_data", "sonine_orders_argument"]
 
 
 def sonine_orders_argument(text: str) -> list[int]:
@@ -164,3 +165,82 @@ def hard_sphere_moment_data(dataset) -> dict:
     return {"x_label": r"moment index $k$",
             "y_label": r"$\langle c^{2k}\rangle / \langle c^{2k}\rangle_{\mathrm{M}}$",
             "lines": lines, "points": points, "reference": 1.0}
+
+
+#: at most this many bins drawn per species (neighbouring bins are merged)
+DRAWN_BINS = 60
+
+
+def hard_sphere_distribution_data(dataset) -> dict:
+    r"""The keyword arguments of :func:`granmix.figures.curve_figure` (log ordinate) for the
+    speed distribution of a hard-sphere run with histograms.
+
+    Per species the measured density of :math:`|\mathbf c|` (``histogram_speed``; d = 1:
+    of :math:`|c|`, the two sides of ``histogram_c`` folded), neighbouring bins merged to
+    at most :data:`DRAWN_BINS`, with its Poisson errors, beside the Maxwellian
+    :math:`\frac{2}{\Gamma(d/2)}s^{d-1}e^{-s^2}` and the first Sonine approximation, that
+    density times :math:`1 + a_2 S_2(s^2)`, :math:`S_2(x) = x^2/2 - (d+2)x/2 + d(d+2)/8`,
+    with the theory's :math:`a_2`, both at the run's measured :math:`T_a`
+    (:math:`s = \rho|\mathbf c|`, :math:`\rho = c_a/\sqrt{2T_a/m_a}`, ``c_scale`` :math:`c_a`).
+    """
+    from math import gamma
+
+    from ..errors import ParameterError
+    from ..simulation.run_file import model_of
+    from ..theory import hard_spheres as hs
+
+    model = model_of(dataset).as_float()
+    d = int(model.dimension)
+    try:
+        a2 = ([hs.sonine_a2(model)] if model.n_species == 1
+              else [float(x) for x in hs.sonine_mixture_a2(model)])
+    except ParameterError:
+        a2 = None
+    name = "histogram_speed" if d > 1 else "histogram_c"
+    raw = np.asarray(dataset[f"{name}_count"].values, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):  # 1 / (samples x bin width)
+        scales = np.nanmean(np.where(raw > 0, dataset[name].values / raw, np.nan), axis=1)
+    if d > 1:
+        centres = np.asarray(dataset["speed"].values, dtype=float)
+        counts = raw
+    else:  # |c| from both sides of c (a bin about c = 0, with an odd number, left out)
+        c = np.asarray(dataset["c"].values, dtype=float)
+        positive = np.nonzero(c > 0)[0]
+        centres = c[positive]
+        counts = raw[:, positive] + raw[:, len(c) - 1 - positive]
+    width = centres[1] - centres[0]
+    lines, points = [], []
+    colors = ("#1f5fa8", "#c0392b", "#2e8b57", "#8e44ad")
+    for a in range(model.n_species):
+        color = colors[a % len(colors)]
+        scale = float(scales[a])
+        last = int(np.nonzero(counts[a])[0].max()) + 1 if np.any(counts[a] > 0) else 1
+        starts = np.arange(0, last, max(1, -(-last // DRAWN_BINS)))
+        sizes = np.diff(np.append(starts, last))
+        merged = np.add.reduceat(counts[a][:last], starts)
+        x = centres[0] - width / 2 + (starts + sizes / 2) * width
+        y = merged * scale / sizes
+        error = np.sqrt(merged) * scale / sizes
+        keep = merged > 0
+        t = float(dataset["temperature"].values[a])
+        rho = float(dataset["c_scale"].values[a]) / np.sqrt(2 * t / float(model.masses[a]))
+        # over the drawn bins: the log axis then spans the measured range, not the zero at 0
+        fine = np.linspace(x[keep].min(), x[keep].max(), 300)
+        s = rho * fine
+        maxwell = rho * 2 / gamma(d / 2) * s ** (d - 1) * np.exp(-s * s)
+        suffix = f", species {a + 1}" if model.n_species > 1 else ""
+        lines.append({"x": fine, "y": maxwell,
+                      "label": "Maxwellian approximation (dotted)" if a == 0 else None,
+                      "color": color, "linestyle": ":", "linewidth": 1.0,
+                      "key": f"maxwellian {a + 1}"})
+        if a2 is not None:
+            x2 = s * s
+            sonine = maxwell * (1 + a2[a] * (x2 * x2 / 2 - (d + 2) * x2 / 2 + d * (d + 2) / 8))
+            lines.append({"x": fine, "y": sonine,
+                          "label": f"first Sonine approximation{suffix}",
+                          "color": color, "linestyle": "--", "key": f"species {a + 1}"})
+        points.append({"x": x[keep], "y": y[keep], "error": error[keep], "color": color,
+                       "key": f"species {a + 1}", "label": f"DSMC{suffix}"})
+    return {"x_label": r"scaled speed $|\mathbf{c}| = |\mathbf{v}|/\sqrt{2T_a/m_a}$",
+            "y_label": r"density of $|\mathbf{c}|$", "lines": lines, "points": points,
+            "y_log": True}

@@ -35,7 +35,8 @@ the temperature relaxation time of the exact theory (granmix theory prints it).
 
 Hard spheres ([collisions] kernel = "hard_spheres"): t_equilibrate, t_run and
 sample_every count collisions per particle (default 20, 200, 1); replicas,
-threads, dt, initial_state and the histogram keys are refused; granmix show sets
+threads, dt, initial_state and histogram_v_max are refused (the histograms are of
+c = (v - u)/sqrt(2 T_a/m_a), from the snapshots); granmix show sets
 the measured values beside the approximate theory (labelled as approximations).
 
 A checkpoint is written every checkpoint_every seconds and on SIGINT/SIGTERM,

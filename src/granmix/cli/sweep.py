@@ -211,16 +211,19 @@ def _plot_run(dataset, args: argparse.Namespace, out, kind: str) -> int:
 
 
 def _plot_hard_sphere_run(dataset, args: argparse.Namespace, out, kind: str) -> int:
-    """``granmix plot RUN.nc`` for a hard-sphere run: its moments over the Maxwellian's
-    against the approximations (:func:`granmix.cli.plot_run.hard_sphere_moment_data`)."""
+    """``granmix plot RUN.nc`` for a hard-sphere run: the snapshots' distribution of |c|
+    (or, without histograms, the moments over the Maxwellian's) against the approximations
+    (``granmix.cli.plot_run``)."""
     from .. import figures
-    from .plot_run import hard_sphere_moment_data
+    from .plot_run import hard_sphere_distribution_data, hard_sphere_moment_data
 
     if args.sonine_orders:
         raise ParameterError(f"--sonine-orders {args.sonine_orders}: a hard-sphere run has no "
                              "exact P_a(v) to truncate; leave it out")
-    figure = figures.curve_figure(title=f"granmix run {args.sweep_nc}",
-                                  **hard_sphere_moment_data(dataset))
+    # the distribution of |c| where the run has its histograms (older files: the moments)
+    data = (hard_sphere_distribution_data(dataset) if "c_scale" in dataset
+            else hard_sphere_moment_data(dataset))
+    figure = figures.curve_figure(title=f"granmix run {args.sweep_nc}", **data)
     _write_figure(figure, args, out, kind)
     return 0
 

@@ -83,7 +83,8 @@ _INV_2_52 = 2.0 ** -52
 _ROUNDING = 1.0 + 1e-9
 
 __all__ = ["BOUND_SCHEME", "HardSphereInterrupted", "HardSphereResult", "HardSphereRun",
-           "HardSphereSettings", "draw_directions", "run_events", "simulate_hard_spheres"]
+           "HardSphereSettings", "draw_directions", "run_events", "simulate_hard_spheres",
+           "snapshot_histograms"]
 
 
 # --------------------------------------------------------------------------
@@ -488,6 +489,11 @@ class HardSphereSettings:
         Multiplies the particles' speed bounds :math:`W_i` at every refresh; 1
         (default) is the exact scheme, less than 1 caps each bound at that fraction
         of its species' largest speed and so forces violations (for tests).
+    histogram_bins, histogram_c_max : int, float
+        The snapshots' histograms of every component of :math:`\\mathbf c` on
+        [-c_max, c_max] and of :math:`|\\mathbf c|` on [0, c_max] (d > 1), in this many bins,
+        :math:`\\mathbf c = (\\mathbf v - \\mathbf u)/c_a`, :math:`c_a = \\sqrt{2T_a/m_a}` of the
+        first measured snapshot (:func:`snapshot_histograms`).
     moments_order : int
         Highest even moment 2K measured from the snapshots,
         :math:`\\langle|\\mathbf v|^2\\rangle .. \\langle|\\mathbf v|^{2K}\\rangle`
@@ -507,14 +513,20 @@ class HardSphereSettings:
     bound_factor: float = 1.0
     moments_order: int = 8
     checkpoint_every: float = 300.0
+    histogram_bins: int = 400
+    histogram_c_max: float = 8.0
 
     def __post_init__(self) -> None:
         if isinstance(self.n_particles, bool) or not isinstance(self.n_particles, int) \
                 or not 4 <= self.n_particles < 2 ** 31:
             raise ParameterError(f"n_particles = {self.n_particles!r}: expected an integer "
                                  "in [4, 2^31)")
+        if isinstance(self.histogram_bins, bool) or not isinstance(self.histogram_bins, int) \
+                or not 1 <= self.histogram_bins <= 100_000:
+            raise ParameterError(f"histogram_bins = {self.histogram_bins!r}: expected an integer "
+                                 "in [1, 100000]")
         for name in ("equilibrate", "run", "sample_every", "initial_temperature",
-                     "bound_factor", "checkpoint_every"):
+                     "bound_factor", "checkpoint_every", "histogram_c_max"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and not isinstance(value, bool)
                     and math.isfinite(value)
@@ -593,6 +605,7 @@ class HardSphereResult:
     complete: bool = True
     wall_time: float = 0.0
     frame: str = ""
+    histograms: dict | None = None
 
     @property
     def acceptance(self) -> float:
@@ -668,7 +681,7 @@ class HardSphereRun:
 
     #: the arrays of a checkpoint
     ARRAYS = ("v", "tlast", "clock", "counters", "cooling", "frame", "bound_speed", "rng",
-              "sums", "rates")
+              "sums", "rates", "hist_c", "hist_speed", "c_scale")
     #: the scalars of a checkpoint (its ``meta``, with the model and the settings)
     SCALARS = ("phase", "done_eq", "snapshots_done", "t_eq0", "nu", "dt_chunk", "scale",
                "physical_time", "wall_time")
@@ -699,6 +712,10 @@ class HardSphereRun:
         # collisions, int sqrt(T) dt (driven: the time), and in free cooling the sum of
         # loss / (E sqrt T) and the time
         self.rates = np.zeros((self.n_snapshots, 1, 4))
+        # the snapshots' histograms of c and |c| (snapshot_histograms)
+        self.hist_c = np.zeros((len(st.masses), settings.histogram_bins), dtype=np.int64)
+        self.hist_speed = np.zeros_like(self.hist_c)
+        self.c_scale = np.zeros(len(st.masses))
         if not fresh:
             return
         self.rng = seed_states(settings.seed, 1)[0]
@@ -788,6 +805,7 @@ class HardSphereRun:
             for j in range(2, self.K):
                 power = power * x
                 self.sums[k, a, j] = power.sum()
+        snapshot_histograms(self, v - u, norm)
         self.rates[k, 0] = (collided, (cooling[2] - c2) if st.cooling else self.dt_chunk,
                             cooling[1] - c1, cooling[3] - c3)
         self._refresh()
@@ -950,6 +968,8 @@ class HardSphereRun:
                                    if per_collision else None),
             snapshots=snapshots, n_batches=n_batches, complete=self.done,
             wall_time=self.wall_time, frame=u_frame,
+            histograms={"c": self.hist_c.copy(), "speed": self.hist_speed.copy(),
+                        "c_scale": self.c_scale.copy()},
         )
 
     def drive(self, *, progress: bool = False, checkpoint=None, received: list | None = None):
@@ -1045,3 +1065,43 @@ def _synchronise(v, tlast, bounds, friction, stat_var, noise, has_friction, t, r
             s0, s1, s2, s3 = _advance(v, tlast, i, t, d, friction[a], stat_var[a], noise[a],
                                       has_friction, s0, s1, s2, s3)
     rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+
+
+def snapshot_histograms(run: HardSphereRun, w: np.ndarray, norm: float) -> None:
+    """Add a snapshot to the run's histograms of :math:`\\mathbf c` (per component) and
+    :math:`|\\mathbf c|` (called by :meth:`HardSphereRun._measure_chunk` after its moments).
+
+    ``w`` are the snapshot's velocities about the measuring frame (``v - u``) and
+    ``norm`` the temperature they are scaled by (free cooling: the snapshot's global
+    temperature; driven: 1), as for the moments.
+    :math:`\\mathbf c = \\mathbf w/(\\sqrt{norm}\\,c_a)`, with
+    :math:`c_a = \\sqrt{2\\langle|\\mathbf w|^2\\rangle_a/(d\\,norm)}` (:math:`\\sqrt{2T_a/m_a}`)
+    of the first measured snapshot, kept in ``run.c_scale``.
+    """
+    st = run.st
+    if run.snapshots_done == 0:  # the first measured snapshot sets the scale
+        w2 = np.sum(w * w, axis=1) / norm
+        for a in range(len(st.masses)):
+            lo, hi = st.bounds[a], st.bounds[a + 1]
+            run.c_scale[a] = math.sqrt(2 * float(w2[lo:hi].mean()) / st.d)
+    _histogram_snapshot(w, st.bounds, 1.0 / (math.sqrt(norm) * run.c_scale),
+                        float(run.settings.histogram_c_max), run.hist_c, run.hist_speed)
+
+
+@njit(cache=True, nogil=True)
+def _histogram_snapshot(w, bounds, c_inv, c_max, hist_c, hist_speed):
+    """Count every component of c = w c_inv[a] in [-c_max, c_max] and |c| in [0, c_max]."""
+    d = w.shape[1]
+    bins = hist_c.shape[1]
+    for a in range(bounds.shape[0] - 1):
+        for i in range(bounds[a], bounds[a + 1]):
+            s2 = 0.0
+            for k in range(d):
+                x = w[i, k] * c_inv[a]
+                s2 += x * x
+                b = int(math.floor((x + c_max) / (2.0 * c_max) * bins))
+                if 0 <= b < bins:
+                    hist_c[a, b] += 1
+            b = int(math.floor(math.sqrt(s2) / c_max * bins))
+            if b < bins:
+                hist_speed[a, b] += 1

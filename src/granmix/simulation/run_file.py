@@ -490,7 +490,9 @@ def hard_sphere_dataset(result):
 
     variables
         ``diameter`` (S; length), ``bound_speed`` (S; velocity, the thinning's bounds at
-        the end); driven: ``collision_frequency`` (1/time); free cooling:
+        the end); the snapshots' histograms as a Maxwell run's, ``histogram_c`` (S, c: every
+        component of c) and, for d > 1, ``histogram_speed`` (S, speed: |c|), with ``_error``
+        (Poisson) and ``_count``, and ``c_scale`` (S; velocity; attribute ``c_definition``); driven: ``collision_frequency`` (1/time); free cooling:
         ``cooling_rate`` (:math:`\\zeta/\\nu`: :math:`\\Lambda\\tau_c` with :math:`\\tau_c = 1/\\nu`
         the measured mean time between collisions of a particle),
         ``reduced_cooling_rate`` :math:`\\zeta/(n\\chi\\sqrt{T_g})` and
@@ -535,6 +537,28 @@ def hard_sphere_dataset(result):
                         np.array([[float(r) for r in row] for row in m.restitution])),
         "diameter": (("species",), np.array([float(x) for x in m.collisions.diameters])),
     }
+    coords_extra = {}
+    if result.histograms is not None and result.snapshots:
+        # the snapshots' histograms: densities over all samples (in and out of range), with
+        # Poisson errors (as a Maxwell run's; successive snapshots are correlated)
+        counts = np.asarray(result.extra["counts"], dtype=float) * result.snapshots
+        bins = s.histogram_bins
+        c_edges = np.linspace(-s.histogram_c_max, s.histogram_c_max, bins + 1)
+        hist_c = np.asarray(result.histograms["c"])
+        norm = 1.0 / (m.dimension * counts[:, None] * np.diff(c_edges)[None])
+        data["histogram_c"] = (("species", "c"), hist_c * norm)
+        data["histogram_c_error"] = (("species", "c"), np.sqrt(hist_c) * norm)
+        data["histogram_c_count"] = (("species", "c"), hist_c)
+        data["c_scale"] = (("species",), np.asarray(result.histograms["c_scale"], dtype=float))
+        coords_extra["c"] = 0.5 * (c_edges[1:] + c_edges[:-1])
+        if m.dimension > 1:
+            s_edges = np.linspace(0.0, s.histogram_c_max, bins + 1)
+            hist_s = np.asarray(result.histograms["speed"])
+            norm = 1.0 / (counts[:, None] * np.diff(s_edges)[None])
+            data["histogram_speed"] = (("species", "speed"), hist_s * norm)
+            data["histogram_speed_error"] = (("species", "speed"), np.sqrt(hist_s) * norm)
+            data["histogram_speed_count"] = (("species", "speed"), hist_s)
+            coords_extra["speed"] = 0.5 * (s_edges[1:] + s_edges[:-1])
     if result.temperature_ratio is not None:
         data["temperature_ratio"] = ((), float(result.temperature_ratio[0]))
         data["temperature_ratio_error"] = ((), float(result.temperature_ratio[1]))
@@ -555,7 +579,7 @@ def hard_sphere_dataset(result):
                                   "time between collisions of a particle)"
             data[name] = (*data[name][:2], attrs)
     coords = {"species": species, "partner": species, "order": 2 * np.arange(1, K + 1),
-              "sonine_order": np.arange(2, K + 1)}
+              "sonine_order": np.arange(2, K + 1), **coords_extra}
     coords = {name: (name, values, names.attrs(name)) for name, values in coords.items()}
     extra = result.extra
     attrs = {
@@ -594,6 +618,10 @@ def hard_sphere_dataset(result):
         "n_batches": int(result.n_batches),
         "error_method": "jackknife over batches (snapshots of all particles)",
         "frame": result.frame,
+        "c_definition": ("c = (v - u) / c_scale, c_scale = sqrt(2 <|v - u|^2> / d) = "
+                         "sqrt(2 T_a / m_a) of the first measured snapshot, u the frame"
+                         + ("; v are the scaled velocities v / sqrt(T(t)), T(t) the snapshot's "
+                            "global temperature" if m.is_cooling else "")),
         "dimension": int(m.dimension),
         "cooling": int(m.is_cooling),
         "friction": float(m.bath.friction),

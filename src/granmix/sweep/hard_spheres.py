@@ -40,9 +40,11 @@ SONINE = ("first Sonine approximation, linearised in a_2 (van Noije & Ernst, Gra
 #: its long name and units, and its approximation (the ``approximation`` attribute).
 HARD_SPHERE_THEORY: Mapping[str, tuple[tuple[str, ...], str, str, str]] = {
     "temperature_maxwellian": (
-        ("species",), "granular temperature T_a (free cooling: T_a / T)", "energy (free cooling: 1)", MAXWELLIAN),
+        ("species",), "granular temperature T_a (free cooling: T_a / T)",
+        "energy (free cooling: 1)", MAXWELLIAN),
     "temperature_first_sonine": (
-        ("species",), "granular temperature T_a (free cooling: T_a / T)", "energy (free cooling: 1)", SONINE),
+        ("species",), "granular temperature T_a (free cooling: T_a / T)",
+        "energy (free cooling: 1)", SONINE),
     "temperature_ratio_maxwellian": ((), "temperature ratio T_1/T_2", "1", MAXWELLIAN),
     "temperature_ratio_first_sonine": ((), "temperature ratio T_1/T_2", "1", SONINE),
     "sonine_a2_first_sonine": (
@@ -184,7 +186,8 @@ def run_hard_sphere_simulation(model, settings_mapping: Mapping[str, Any], seed:
 
 
 def hard_sphere_estimates(dataset) -> dict[str, Any]:
-    """The hard-sphere run's own estimates, beside :func:`~granmix.sweep.evaluate.simulation_estimates`.
+    """The hard-sphere run's own estimates (beside
+    :func:`~granmix.sweep.evaluate.simulation_estimates`).
 
     The rates of :data:`HARD_SPHERE_SIMULATION_VARIABLES` (with ``_error``) and the
     thinning's counts of :data:`HARD_SPHERE_SIMULATION_SCALARS`, in the same
