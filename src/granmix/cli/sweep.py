@@ -78,8 +78,8 @@ def register(subparsers) -> None:
                            "spheres: the Maxwellian (solid) and first Sonine (dashed) "
                            "approximations beside the DSMC) or a run (written by 'granmix "
                            "simulate': its histograms against the exact P_a(v) and the derived "
-                           "tails, its moments against the theory; hard spheres: its moments "
-                           "<c^2k> over the Maxwellian's against the approximations)")
+                           "tails, its moments against the theory; hard spheres: its distribution "
+                           "of |c| against the Maxwellian and first Sonine approximations)")
     plot.add_argument("--x", help="the sweep axis on the abscissa (sweeps)")
     plot.add_argument("--y",
                       help="a quantity (temperature_ratio, temperature, moment, sonine, "
