@@ -491,7 +491,7 @@ def hard_sphere_dataset(result):
     variables
         ``diameter`` (S; length), ``bound_speed`` (S; velocity, the thinning's bounds at
         the end); the snapshots' histograms as a Maxwell run's, ``histogram_c`` (S, c: every
-        component of c) and, for d > 1, ``histogram_speed`` (S, speed: |c|), with ``_error``
+        component of c) and, for d > 1, ``histogram_speed`` (S, speed: ``|c|``), with ``_error``
         (Poisson) and ``_count``, and ``c_scale`` (S; velocity; attribute ``c_definition``); driven: ``collision_frequency`` (1/time); free cooling:
         ``cooling_rate`` (:math:`\\zeta/\\nu`: :math:`\\Lambda\\tau_c` with :math:`\\tau_c = 1/\\nu`
         the measured mean time between collisions of a particle),
