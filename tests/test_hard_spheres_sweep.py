@@ -209,13 +209,16 @@ def test_plot_draws_a_hard_sphere_sweep_and_a_hard_sphere_run(tmp_path, capsys):
     sweep.write_text(BASE + TINY + "[sweep]\nr = [0.7, 0.9]\nsimulate = true\nseed = 3\n")
     nc = tmp_path / "sweep.nc"
     assert main(["sweep", str(sweep), "--out", str(nc), "--serial", "--quiet"]) == 0
-    for y in ("temperature_ratio", "sonine_a2"):
-        png = tmp_path / f"{y}.png"
-        assert main(["plot", str(nc), "--x", "r", "--y", y, "--out", str(png)]) == 0
-        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    png = tmp_path / "ratio.png"
+    assert main(["plot", str(nc), "--x", "r", "--y", "temperature_ratio", "--out", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
     from granmix.sweep import plot_sweep
     import xarray as xr
 
+    # a_2: the simulated sim_sonine at n = 2 beside its first Sonine approximation only
+    figure = plot_sweep(xr.load_dataset(nc), x="r", y="sonine_a2", sel={"species": 2})
+    legend = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    assert legend == ["first Sonine approximation", "DSMC (exact, ± 1 s.e.)"], legend
     figure = plot_sweep(xr.load_dataset(nc), x="r", y="temperature_ratio")
     labels = figure.axes[0].get_legend_handles_labels()[1]
     legend = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]

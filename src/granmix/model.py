@@ -559,7 +559,10 @@ class Model:
         return self._mapped(to_exact, fractions=tuple(x / total for x in fractions))
 
     def as_float(self) -> "Model":
-        """The same model with every parameter as a float."""
+        """The same model with every parameter as a float (itself when it has only floats:
+        the approximate theories call this inside their root finding)."""
+        if all(type(x) is float for x in (*self._numbers(), self.tau_c)):
+            return self  # frozen: nothing can tell the copy from the original
         return self._mapped(float)
 
     def _numbers(self):
