@@ -85,6 +85,8 @@ def test_a_hard_sphere_sweep_file_parses_with_its_own_axes():
                                             "kernel: the hard-sphere simulation runs one system"),
     ("dt = 0.1\nsimulate = true", "[sweep] dt: not for the 'hard_spheres' kernel"),
     ("diameter = [[1.0, 1.0]]", "unknown key 'diameter' in [sweep]; did you mean 'diameters'?"),
+    ("order = 6", "[sweep] order: not for the 'hard_spheres' kernel: its approximate theory has "
+                  "no moment hierarchy"),
 ])
 def test_what_makes_no_sense_for_hard_spheres_is_one_line(sweep, expected, tmp_path, capsys):
     path = tmp_path / "sweep.toml"

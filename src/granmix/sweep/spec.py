@@ -277,6 +277,8 @@ KERNEL_PARAMETERS: Mapping[str, Mapping[str, str]] = MappingProxyType({
     "hard_spheres": MappingProxyType({
         "tau_c": "the hard-sphere collision rate follows from density and diameters: sweep "
                  "density (or diameters) instead",
+        "order": "its approximate theory has no moment hierarchy to truncate (the simulated "
+                 "moments go to [simulation] moments_order)",
         **{key: f"the hard-sphere simulation {why}" for key, why in HARD_SPHERE_REFUSED.items()},
     }),
 })
