@@ -78,6 +78,7 @@ _PARAMETER_ATTRS = {
     "cooling": ("free cooling (no bath)", "1"),
     "n_particles": ("number of particles N", "1"),
     "density": ("number density n", "1/length^d"),
+    "diameters": ("diameters sigma_a", "length"),
     "contact_value": ("contact value chi", "1"),
 }
 
