@@ -33,7 +33,7 @@ variables are APPROXIMATIONS and say which in their names (theory_<q>_maxwellian
 theory_<q>_first_sonine: temperature, temperature_ratio, sonine_a2, cooling_rate,
 ...), NaN with the reason in theory_notes where one has no solution; with
 simulate = true each point runs the exact DSMC (t_equilibrate, t_run and
-sample_every in collisions per particle; no dt, replicas, threads, histograms),
+sample_every in collisions per particle; no dt, replicas, threads, histogram_v_max),
 keeping sim_acceptance_rate and sim_violation_rate beside the estimates.
 Rules: rule = "restitution_asymmetry" with axis x (r22 = r11 - x,
 r12 = (r11 + r22)/2); rule = "restitution_ratio" with axis y (r22 = y r11).
