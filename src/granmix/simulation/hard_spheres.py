@@ -1071,7 +1071,8 @@ def snapshot_histograms(run: HardSphereRun, v: np.ndarray, u: np.ndarray, norm: 
     """Add a snapshot to the run's histograms of :math:`\\mathbf c` (per component) and
     :math:`|\\mathbf c|` (called by :meth:`HardSphereRun._measure_chunk` after its moments).
 
-    ``v`` are the snapshot's velocities, ``u`` the measuring frame and ``norm`` the
+    ``v`` holds the snapshot's velocities (in its first d columns), ``u`` is the
+    measuring frame and ``norm`` the
     temperature :math:`\\mathbf w = \\mathbf v - \\mathbf u` is scaled by (free cooling: the
     snapshot's global temperature; driven: 1), as for the moments. About 1.5 ms a
     snapshot at N = 1e5, d = 3 (2-3 % of a chunk of one collision per particle).
@@ -1081,20 +1082,20 @@ def snapshot_histograms(run: HardSphereRun, v: np.ndarray, u: np.ndarray, norm: 
     """
     st = run.st
     if run.snapshots_done == 0:  # the first measured snapshot sets the scale
-        w = v - u
+        w = v[:, :st.d] - u
         w2 = np.sum(w * w, axis=1) / norm
         for a in range(len(st.masses)):
             lo, hi = st.bounds[a], st.bounds[a + 1]
             run.c_scale[a] = math.sqrt(2 * float(w2[lo:hi].mean()) / st.d)
-    _histogram_snapshot(v, np.asarray(u, dtype=float), st.bounds,
+    _histogram_snapshot(v, st.d, np.asarray(u, dtype=float), st.bounds,
                         1.0 / (math.sqrt(norm) * run.c_scale),
                         float(run.settings.histogram_c_max), run.hist_c, run.hist_speed)
 
 
 @njit(cache=True, nogil=True)
-def _histogram_snapshot(v, u, bounds, c_inv, c_max, hist_c, hist_speed):
-    """Count every component of c = (v - u) c_inv[a] in [-c_max, c_max] and |c| in [0, c_max]."""
-    d = v.shape[1]
+def _histogram_snapshot(v, d, u, bounds, c_inv, c_max, hist_c, hist_speed):
+    """Count every component of c = (v - u) c_inv[a] in [-c_max, c_max] and |c| in [0, c_max]
+    (the velocities in the first d columns of v)."""
     bins = hist_c.shape[1]
     per_c = bins / (2.0 * c_max)  # bins per unit of c
     per_c2 = (bins / c_max) ** 2  # (bins per unit of |c|)^2
