@@ -1072,10 +1072,10 @@ def snapshot_histograms(run: HardSphereRun, v: np.ndarray, u: np.ndarray, norm: 
     :math:`|\\mathbf c|` (called by :meth:`HardSphereRun._measure_chunk` after its moments).
 
     ``v`` holds the snapshot's velocities (in its first d columns), ``u`` is the
-    measuring frame and ``norm`` the
-    temperature :math:`\\mathbf w = \\mathbf v - \\mathbf u` is scaled by (free cooling: the
-    snapshot's global temperature; driven: 1), as for the moments. About 1.5 ms a
-    snapshot at N = 1e5, d = 3 (2-3 % of a chunk of one collision per particle).
+    measuring frame and ``norm`` the temperature :math:`\\mathbf w = \\mathbf v - \\mathbf u`
+    is scaled by (free cooling: the snapshot's global temperature; driven: 1), as for the
+    moments. About 2 ms a snapshot at N = 1e5, d = 3 (3-7 % of a chunk of one collision
+    per particle).
     :math:`\\mathbf c = \\mathbf w/(\\sqrt{norm}\\,c_a)`, with
     :math:`c_a = \\sqrt{2\\langle|\\mathbf w|^2\\rangle_a/(d\\,norm)}` (:math:`\\sqrt{2T_a/m_a}`)
     of the first measured snapshot, kept in ``run.c_scale``.
