@@ -187,7 +187,9 @@ def test_a_wrong_kernel_in_the_file_is_one_line(tmp_path, capsys):
     (["--threads", "2"], "(--threads): the hard-sphere simulation runs on one thread"),
     (["--scheme", "paper"], "the hard-sphere simulation has the scheme 'exact' only"),
     (["--dt", "0.1"], "(--dt): the hard-sphere simulation has no time step"),
-    (["--histogram-bins", "10"], "records no histograms"),
+    (["--histogram-v-max", "10"], "records histograms of c = (v - u) / sqrt(2 T_a / m_a) "
+                                  "only (histogram_c_max), none of v"),
+    (["--histogram-bins", "0"], "histogram_bins = 0: expected an integer in [1, 100000]"),
     (["--initial-temperatures", "1,2"], "starts every species at one temperature"),
     (["--moments-order", "2"], "moments_order = 2: expected an even integer in [4, 64]"),
     (["--n-particles", "3"], "n_particles = 3: expected an integer in [4, 2^31)"),
@@ -197,18 +199,6 @@ def test_simulate_refuses_what_the_scheme_has_no_use_for(mixture, tmp_path, caps
     code = main(["simulate", str(mixture), "--out", str(tmp_path / "run.nc"), "--quiet", *argv])
     one_line_error(capsys, code, expected)
     assert not (tmp_path / "run.nc").exists()
-
-
-def test_sweep_and_plot_refuse_the_kernel_in_one_line(mixture, tmp_path, capsys):
-    sweep = tmp_path / "sweep.toml"
-    sweep.write_text(MIXTURE + "[sweep]\nr = [0.8, 0.9]\n")
-    one_line_error(capsys, main(["sweep", str(sweep), "--out", str(tmp_path / "s.nc")]),
-                   "[collisions] kernel = 'hard_spheres': granmix sweep runs the Maxwell kernel "
-                   "only")
-    run = tmp_path / "run.nc"
-    assert main(["simulate", str(mixture), "--out", str(run), "--quiet"]) == 0
-    one_line_error(capsys, main(["plot", str(run), "--out", str(tmp_path / "run.png")]),
-                   "a run of the 'hard_spheres' kernel: granmix plot draws Maxwell-kernel runs")
 
 
 # --------------------------------------------------------------------------

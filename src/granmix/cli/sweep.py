@@ -27,6 +27,14 @@ restitution, friction, noise, bath_temperature, tau_c, dimension (d = 1, 2, ..),
 cooling = [false, true] (true: no bath, the homogeneous cooling state: T_a/T_g,
 moments at T_g = 1, theory_cooling_rate and theory_tail_exponent), and any
 [simulation] key (n_particles, t_run, replicas, scheme, ...) with simulate = true.
+Hard spheres ([collisions] kernel = "hard_spheres"): the same axes but tau_c,
+plus diameters (one list per point), density and contact_value; the theory
+variables are APPROXIMATIONS and say which in their names (theory_<q>_maxwellian,
+theory_<q>_first_sonine: temperature, temperature_ratio, sonine_a2, cooling_rate,
+...), NaN with the reason in theory_notes where one has no solution; with
+simulate = true each point runs the exact DSMC (t_equilibrate, t_run and
+sample_every in collisions per particle; no dt, replicas, threads, histogram_v_max),
+keeping sim_acceptance_rate and sim_violation_rate beside the estimates.
 Rules: rule = "restitution_asymmetry" with axis x (r22 = r11 - x,
 r12 = (r11 + r22)/2); rule = "restitution_ratio" with axis y (r22 = y r11).
 Other keys: combine = "zip", order, chunk_size.
@@ -66,13 +74,18 @@ def register(subparsers) -> None:
         "plot", help=PLOT_HELP, description=sentence(PLOT_HELP) + ".",
     )
     plot.add_argument("sweep_nc", metavar="FILE.nc",
-                      help="a sweep (written by 'granmix sweep': needs --x and --y) or a run "
-                           "(written by 'granmix simulate': its histograms against the exact "
-                           "P_a(v) and the derived tails, its moments against the theory)")
+                      help="a sweep (written by 'granmix sweep': needs --x and --y; hard "
+                           "spheres: the Maxwellian (solid) and first Sonine (dashed) "
+                           "approximations beside the DSMC) or a run (written by 'granmix "
+                           "simulate': its histograms against the exact P_a(v) and the derived "
+                           "tails, its moments against the theory; hard spheres: its distribution "
+                           "of |c| against the Maxwellian and first Sonine approximations)")
     plot.add_argument("--x", help="the sweep axis on the abscissa (sweeps)")
     plot.add_argument("--y",
                       help="a quantity (temperature_ratio, temperature, moment, sonine, "
-                           "global_temperature, wall_time) or a variable's full name (sweeps)")
+                           "global_temperature, wall_time; hard spheres also sonine_a2, "
+                           "cooling_rate, acceptance_rate, ...) or a variable's full name "
+                           "(sweeps)")
     plot.add_argument("--sonine-orders", metavar="N1,N2,..", default="",
                       help="a run: also draw these Sonine truncations of P_a(v) (e.g. 2,4,8)")
     plot.add_argument("--hue", help="a dimension drawn as one line per value")
@@ -188,14 +201,39 @@ def _selection(items: list[str]) -> dict:
 
 def _plot_run(dataset, args: argparse.Namespace, out, kind: str) -> int:
     """``granmix plot RUN.nc``: one simulation against the exact theory (paper style)."""
-    import io
-
     from .. import figures
-    from ..io import atomic_write_bytes
     from .plot_run import run_plot_data, sonine_orders_argument
 
     data = run_plot_data(dataset, sonine_orders=sonine_orders_argument(args.sonine_orders))
     figure = figures.velocity_figure(title=f"granmix run {args.sweep_nc}", **data)
+    _write_figure(figure, args, out, kind)
+    return 0
+
+
+def _plot_hard_sphere_run(dataset, args: argparse.Namespace, out, kind: str) -> int:
+    """``granmix plot RUN.nc`` for a hard-sphere run: the snapshots' distribution of |c|
+    (or, without histograms, the moments over the Maxwellian's) against the approximations
+    (``granmix.cli.plot_run``)."""
+    from .. import figures
+    from .plot_run import hard_sphere_distribution_data, hard_sphere_moment_data
+
+    if args.sonine_orders:
+        raise ParameterError(f"--sonine-orders {args.sonine_orders}: a hard-sphere run has no "
+                             "exact P_a(v) to truncate; leave it out")
+    # the distribution of |c| where the run has its histograms (older files: the moments)
+    data = (hard_sphere_distribution_data(dataset) if "c_scale" in dataset
+            else hard_sphere_moment_data(dataset))
+    figure = figures.curve_figure(title=f"granmix run {args.sweep_nc}", **data)
+    _write_figure(figure, args, out, kind)
+    return 0
+
+
+def _write_figure(figure, args, out, kind: str) -> None:
+    import io
+
+    from .. import figures
+    from ..io import atomic_write_bytes
+
     if kind in ("png", "pdf"):
         png, pdf = figures.render(figure, metadata={"Subject": f"granmix plot {args.sweep_nc}"})
         content = png if kind == "png" else pdf
@@ -205,7 +243,6 @@ def _plot_run(dataset, args: argparse.Namespace, out, kind: str) -> int:
         content = buffer.getvalue()
     atomic_write_bytes(out, content, force=args.force)
     print(f"granmix plot: wrote {out}")
-    return 0
 
 
 def run_plot(args: argparse.Namespace) -> int:
@@ -229,11 +266,8 @@ def run_plot(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as error:
         raise ParameterError(f"{path}: not a readable NetCDF sweep ({error})") from None
     if dataset.attrs.get("title") != "granmix parameter sweep":
-        if dataset.attrs.get("kernel") == "hard_spheres":
-            raise ParameterError(
-                f"{path}: a run of the 'hard_spheres' kernel: granmix plot draws Maxwell-kernel "
-                "runs (histograms against the exact distributions) only; granmix show prints "
-                "this run against the approximate theory")
+        if dataset.attrs.get("kernel") == "hard_spheres" and "moment" in dataset:
+            return _plot_hard_sphere_run(dataset, args, out, kind)
         if "model" in dataset.attrs and "histogram_v" in dataset:
             return _plot_run(dataset, args, out, kind)
         raise ParameterError(f"{path}: not written by granmix sweep or granmix simulate")

@@ -83,7 +83,7 @@ _INV_2_52 = 2.0 ** -52
 
 __all__ = ["BOUND_SCHEME", "HardSphereInterrupted", "HardSphereResult", "HardSphereRun",
            "HardSphereSettings", "draw_directions", "draw_in_proportion", "packed_state",
-           "run_events", "simulate_hard_spheres"]
+           "run_events", "simulate_hard_spheres", "snapshot_histograms"]
 
 
 # --------------------------------------------------------------------------
@@ -530,6 +530,11 @@ class HardSphereSettings:
         Multiplies the particles' speed bounds :math:`W_i` at every refresh; 1
         (default) is the exact scheme, less than 1 caps each bound at that fraction
         of its species' largest speed and so forces violations (for tests).
+    histogram_bins, histogram_c_max : int, float
+        The snapshots' histograms of every component of :math:`\\mathbf c` on
+        [-c_max, c_max] and of :math:`|\\mathbf c|` on [0, c_max] (d > 1), in this many bins,
+        :math:`\\mathbf c = (\\mathbf v - \\mathbf u)/c_a`, :math:`c_a = \\sqrt{2T_a/m_a}` of the
+        first measured snapshot (:func:`snapshot_histograms`).
     moments_order : int
         Highest even moment 2K measured from the snapshots,
         :math:`\\langle|\\mathbf v|^2\\rangle .. \\langle|\\mathbf v|^{2K}\\rangle`
@@ -549,14 +554,20 @@ class HardSphereSettings:
     bound_factor: float = 1.0
     moments_order: int = 8
     checkpoint_every: float = 300.0
+    histogram_bins: int = 400
+    histogram_c_max: float = 8.0
 
     def __post_init__(self) -> None:
         if isinstance(self.n_particles, bool) or not isinstance(self.n_particles, int) \
                 or not 4 <= self.n_particles < 2 ** 31:
             raise ParameterError(f"n_particles = {self.n_particles!r}: expected an integer "
                                  "in [4, 2^31)")
+        if isinstance(self.histogram_bins, bool) or not isinstance(self.histogram_bins, int) \
+                or not 1 <= self.histogram_bins <= 100_000:
+            raise ParameterError(f"histogram_bins = {self.histogram_bins!r}: expected an integer "
+                                 "in [1, 100000]")
         for name in ("equilibrate", "run", "sample_every", "initial_temperature",
-                     "bound_factor", "checkpoint_every"):
+                     "bound_factor", "checkpoint_every", "histogram_c_max"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and not isinstance(value, bool)
                     and math.isfinite(value)
@@ -635,6 +646,7 @@ class HardSphereResult:
     complete: bool = True
     wall_time: float = 0.0
     frame: str = ""
+    histograms: dict | None = None
 
     @property
     def acceptance(self) -> float:
@@ -706,7 +718,7 @@ class HardSphereRun:
 
     #: the arrays of a checkpoint
     ARRAYS = ("v", "tlast", "clock", "counters", "cooling", "frame", "bound_speed", "rng",
-              "sums", "rates")
+              "sums", "rates", "hist_c", "hist_speed", "c_scale")
     #: the scalars of a checkpoint (its ``meta``, with the model and the settings)
     SCALARS = ("phase", "done_eq", "snapshots_done", "t_eq0", "nu", "dt_chunk", "scale",
                "physical_time", "wall_time")
@@ -737,6 +749,10 @@ class HardSphereRun:
         # collisions, int sqrt(T) dt (driven: the time), and in free cooling the sum of
         # loss / (E sqrt T) and the time
         self.rates = np.zeros((self.n_snapshots, 1, 4))
+        # the snapshots' histograms of c and |c| (snapshot_histograms)
+        self.hist_c = np.zeros((len(st.masses), settings.histogram_bins), dtype=np.int64)
+        self.hist_speed = np.zeros_like(self.hist_c)
+        self.c_scale = np.zeros(len(st.masses))
         if not fresh:
             return
         self.rng = seed_states(settings.seed, 1)[0]
@@ -826,6 +842,7 @@ class HardSphereRun:
         # free cooling: scaled velocities, by the snapshot's global temperature
         energy = _power_sums(self.state, st.bounds, st.particle_mass, u, st.cooling,
                              self.sums[k])
+        snapshot_histograms(self, self.state, u, 2 * energy / (n * d) if st.cooling else 1.0)
         self.rates[k, 0] = (collided, (cooling[2] - c2) if st.cooling else self.dt_chunk,
                             cooling[1] - c1, cooling[3] - c3)
         self._refresh(synchronised=True, energy=None if st.has_friction else energy)
@@ -993,6 +1010,8 @@ class HardSphereRun:
                                    if per_collision else None),
             snapshots=snapshots, n_batches=n_batches, complete=self.done,
             wall_time=self.wall_time, frame=u_frame,
+            histograms={"c": self.hist_c.copy(), "speed": self.hist_speed.copy(),
+                        "c_scale": self.c_scale.copy()},
         )
 
     def drive(self, *, progress: bool = False, checkpoint=None, received: list | None = None):
@@ -1175,3 +1194,50 @@ def _power_sums(state, bounds, particle_mass, frame, scaled, out):
                 out[a, k] *= power
                 power *= inverse
     return 0.5 * energy
+
+
+def snapshot_histograms(run: HardSphereRun, v: np.ndarray, u: np.ndarray, norm: float) -> None:
+    """Add a snapshot to the run's histograms of :math:`\\mathbf c` (per component) and
+    :math:`|\\mathbf c|` (called by :meth:`HardSphereRun._measure_chunk` after its moments).
+
+    ``v`` holds the snapshot's velocities (in its first d columns), ``u`` is the
+    measuring frame and ``norm`` the temperature :math:`\\mathbf w = \\mathbf v - \\mathbf u`
+    is scaled by (free cooling: the snapshot's global temperature; driven: 1), as for the
+    moments. About 2 ms a snapshot at N = 1e5, d = 3 (3-7 % of a chunk of one collision
+    per particle).
+    :math:`\\mathbf c = \\mathbf w/(\\sqrt{norm}\\,c_a)`, with
+    :math:`c_a = \\sqrt{2\\langle|\\mathbf w|^2\\rangle_a/(d\\,norm)}` (:math:`\\sqrt{2T_a/m_a}`)
+    of the first measured snapshot, kept in ``run.c_scale``.
+    """
+    st = run.st
+    if run.snapshots_done == 0:  # the first measured snapshot sets the scale
+        w = v[:, :st.d] - u
+        w2 = np.sum(w * w, axis=1) / norm
+        for a in range(len(st.masses)):
+            lo, hi = st.bounds[a], st.bounds[a + 1]
+            run.c_scale[a] = math.sqrt(2 * float(w2[lo:hi].mean()) / st.d)
+    _histogram_snapshot(v, st.d, np.asarray(u, dtype=float), st.bounds,
+                        1.0 / (math.sqrt(norm) * run.c_scale),
+                        float(run.settings.histogram_c_max), run.hist_c, run.hist_speed)
+
+
+@njit(cache=True, nogil=True)
+def _histogram_snapshot(v, d, u, bounds, c_inv, c_max, hist_c, hist_speed):
+    """Count every component of c = (v - u) c_inv[a] in [-c_max, c_max] and |c| in [0, c_max]
+    (the velocities in the first d columns of v)."""
+    bins = hist_c.shape[1]
+    per_c = bins / (2.0 * c_max)  # bins per unit of c
+    per_c2 = (bins / c_max) ** 2  # (bins per unit of |c|)^2
+    for a in range(bounds.shape[0] - 1):
+        scale = c_inv[a] * per_c
+        for i in range(bounds[a], bounds[a + 1]):
+            s2 = 0.0
+            for k in range(d):
+                x = (v[i, k] - u[k]) * c_inv[a]
+                s2 += x * x
+                y = (v[i, k] - u[k]) * scale + 0.5 * bins  # the bin, counted from -c_max
+                if y >= 0.0 and y < bins:  # non-negative: int() is the floor
+                    hist_c[a, int(y)] += 1
+            y = math.sqrt(s2 * per_c2)
+            if y < bins:
+                hist_speed[a, int(y)] += 1
