@@ -175,18 +175,30 @@ def _neumaier(total, compensation, value):
 
 
 @njit(inline="always")
-def _scaled_speed_squared(block, k, dim, scale, row_s, s_iw, fbins):
-    """``c^2 = |x_k|^2 scale^2`` of sample k of ``block`` (``dim`` components each), counted
-    in the speed histogram ``row_s`` (bin width ``1 / s_iw``, ``fbins`` bins)."""
-    x2 = 0.0
-    for c in range(dim):
-        x = block[k * dim + c]
-        x2 += x * x
-    c2 = x2 * scale * scale
-    position_s = math.sqrt(c2) * s_iw
-    if position_s < fbins:
-        row_s[int(position_s)] += 1
-    return c2
+def _speed_squared(block, k, dim):
+    """``|x_k|^2`` of sample k of ``block`` (``dim`` components each), summed from the
+    first component on."""
+    x0 = block[k * dim]
+    x2 = x0 * x0
+    if dim >= 2:
+        x1 = block[k * dim + 1]
+        x2 += x1 * x1
+    if dim >= 3:
+        x3 = block[k * dim + 2]
+        x2 += x3 * x3
+    return x2
+
+
+@njit(inline="always")
+def _scaled_speeds(block, n, dim, scale, s_iw, fbins, c2s, bins):
+    """``c2s[k] = |x_k|^2 scale^2`` and the speed bin ``bins[2, k]`` of ``|c_k|`` (-1:
+    outside) for the ``n`` samples of ``block``, in one loop without a store to a
+    histogram (so that LLVM can vectorise it; ``dim`` is a constant where inlined)."""
+    for k in range(n):
+        c2 = _speed_squared(block, k, dim) * scale * scale
+        c2s[k] = c2
+        position_s = math.sqrt(c2) * s_iw
+        bins[2, k] = int(position_s) if position_s < fbins else -1
 
 
 @njit(cache=True, nogil=True)
@@ -195,8 +207,10 @@ def _record_block_nd(block, n, dim, a, w, sums, counts, hist_v, hist_c, hist_s, 
     """Record ``n`` samples ``block[k dim + c]`` of species a into window w.
 
     A call, not inlined: it runs once per :data:`BUFFER` samples, and keeping
-    it out of the event loops keeps them small (and quick to compile).
-    ``partial`` is scratch of length K.
+    it out of the event loops keeps them small (and quick to compile). The
+    bins and the scaled speeds are found in loops without histogram stores
+    (vectorised by LLVM), counted and summed after; the power sums add the
+    samples in their order. ``partial`` is scratch of length K.
     """
     scale = c_inv[a]
     n_orders = sums.shape[2]
@@ -204,28 +218,37 @@ def _record_block_nd(block, n, dim, a, w, sums, counts, hist_v, hist_c, hist_s, 
     row_v = hist_v[a]
     row_c = hist_c[a]
     row_s = hist_s[a]
-    # the bins in one branch-free loop (vectorised by LLVM), counted in a second
     m = n * dim
-    bins = np.empty((2, m), dtype=np.int64)
+    bins = np.empty((3, m), dtype=np.int64)
+    c2s = np.empty(n)
     for k in range(m):
         x = block[k]
         position_v = (x - v_lo) * v_iw
         position_c = (x * scale - c_lo) * c_iw
         bins[0, k] = int(position_v) if position_v >= 0.0 and position_v < fbins else -1
         bins[1, k] = int(position_c) if position_c >= 0.0 and position_c < fbins else -1
+    if dim == 3:  # dim a constant in each branch
+        _scaled_speeds(block, n, 3, scale, s_iw, fbins, c2s, bins)
+    elif dim == 2:
+        _scaled_speeds(block, n, 2, scale, s_iw, fbins, c2s, bins)
+    else:
+        _scaled_speeds(block, n, 1, scale, s_iw, fbins, c2s, bins)
     count_bins(bins, m, row_v, row_c)
+    for k in range(n):
+        bin_s = bins[2, k]
+        if bin_s >= 0:
+            row_s[bin_s] += 1
     total = sums[w, a]
     if n_orders == 8:  # the default moments_order 16, unrolled
         powers = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for k in range(n):
-            c2 = _scaled_speed_squared(block, k, dim, scale, row_s, s_iw, fbins)
-            powers = add_even_powers(powers, c2)
+            powers = add_even_powers(powers, c2s[k])
         add_to_sums(total, powers)
     else:
         for order in range(n_orders):
             partial[order] = 0.0
         for k in range(n):
-            c2 = _scaled_speed_squared(block, k, dim, scale, row_s, s_iw, fbins)
+            c2 = c2s[k]
             power = c2
             for order in range(n_orders):
                 partial[order] += power
@@ -235,23 +258,12 @@ def _record_block_nd(block, n, dim, a, w, sums, counts, hist_v, hist_c, hist_s, 
     counts[w, a] += n
 
 
-@njit(inline="always")
-def _buffer_sample(buffer, fill, species, dim, x0, x1, x2, factor, capacity, w, sums, counts,
-                   hist_v, hist_c, hist_s, v_lo, v_iw, c_lo, c_iw, s_iw, c_inv, partial):
-    """Append one sample (x - frame) * factor of ``species`` to its buffer row, and record
-    the row when it is full (the colliding pair's two samples take the same path)."""
-    row = buffer[species]
-    k = fill[species] * dim
-    row[k] = x0 * factor
-    if dim >= 2:
-        row[k + 1] = x1 * factor
-    if dim >= 3:
-        row[k + 2] = x2 * factor
-    fill[species] += 1
-    if fill[species] == capacity:
-        _record_block_nd(row, capacity, dim, species, w, sums, counts, hist_v, hist_c,
-                         hist_s, v_lo, v_iw, c_lo, c_iw, s_iw, c_inv, partial)
-        fill[species] = 0
+@njit(cache=True, nogil=True)
+def _record_row(buffer, species, capacity, dim, w, sums, counts, hist_v, hist_c, hist_s,
+                v_lo, v_iw, c_lo, c_iw, s_iw, c_inv, partial):
+    """Record the full buffer row of ``species`` (a call, once per :data:`BUFFER` samples)."""
+    _record_block_nd(buffer[species], capacity, dim, species, w, sums, counts, hist_v, hist_c,
+                     hist_s, v_lo, v_iw, c_lo, c_iw, s_iw, c_inv, partial)
 
 
 @njit(cache=True, nogil=True)
@@ -303,6 +315,39 @@ def rescale(state, bounds, masses, total_mass, dim, energy_low):
     return energy, doublings
 
 
+#: events whose random numbers :func:`_draw_events` draws at once
+AHEAD = 64
+
+
+@njit(cache=True, nogil=True)
+def _draw_events(count, dim, cooling, n, threshold_i, threshold_j, states, pairs, draws):
+    """The random numbers of the next ``count`` events of :func:`run_exact_nd`, in the
+    order the event loop would draw them one event at a time (so the stream is the same).
+
+    Event e takes, from the generator state ``states[e]``: a pair i != j
+    (``pairs[e]``, used :data:`.kernels.RING` events later), with a bath the
+    normals ``z0 .. z5`` (``draws[e, :6]``, 2 per component), the direction
+    (``draws[e, 6:9]``) and the exponential waiting time (``draws[e, 9]``);
+    ``states[e + 1]`` is the state after it. Drawing apart from the event
+    loop keeps the ziggurats' rare-path calls out of it (their register
+    spills cost more than the draws when both shared one loop).
+    """
+    s0, s1, s2, s3 = states[0, 0], states[0, 1], states[0, 2], states[0, 3]
+    for e in range(count):
+        i, j, s0, s1, s2, s3 = draw_pair(n, threshold_i, threshold_j, s0, s1, s2, s3)
+        pairs[e, 0] = i
+        pairs[e, 1] = j
+        if not cooling:
+            draws[e, 0], draws[e, 1], s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+            if dim >= 2:
+                draws[e, 2], draws[e, 3], s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+            if dim >= 3:
+                draws[e, 4], draws[e, 5], s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+        draws[e, 6], draws[e, 7], draws[e, 8], s0, s1, s2, s3 = direction(dim, s0, s1, s2, s3)
+        draws[e, 9], s0, s1, s2, s3 = exponential(s0, s1, s2, s3)
+        states[e + 1, 0], states[e + 1, 1], states[e + 1, 2], states[e + 1, 3] = s0, s1, s2, s3
+
+
 def _exact_nd_variant(dim, measure, has_friction, cooling):
     """The event loop of :func:`run_exact_nd` with its flags as constants."""
     white = not has_friction and not cooling
@@ -311,11 +356,20 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
                 total_mass, mean_gap, rng, ring, ints, clock, t_end, window_t0, window_dt,
                 buffer, fill, sums, counts, log_energy, hist_v, hist_c, hist_s, v_lo, v_iw,
                 c_lo, c_iw, s_iw, c_inv, energy_low):
-        s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
         n = state.shape[0]
         n_ring = ring.shape[0] // 2
         head = ints[0]
         doublings = ints[2]
+        # the random numbers of AHEAD events at a time; event e of the block starts from
+        # the generator state states[e] (so a run that stops inside a block leaves rng
+        # where drawing event by event would have)
+        states = np.empty((AHEAD + 1, 4), dtype=np.uint64)
+        pairs = np.empty((AHEAD, 2), dtype=np.int64)
+        draws = np.zeros((AHEAD, 10))
+        for word in range(4):
+            states[0, word] = rng[word]
+        e = AHEAD
+        drawn = False
         t = clock[0]
         energy = clock[1]
         p0, p1, p2 = clock[2], clock[3], clock[4]
@@ -331,8 +385,26 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
         z0 = z1 = z2 = z3 = z4 = z5 = 0.0
         done = 0
         while t < t_end:
-            i, j, head, s0, s1, s2, s3 = next_pair(ring, head, n_ring, state, n,
-                                                   threshold_i, threshold_j, s0, s1, s2, s3)
+            if e == AHEAD:
+                if drawn:
+                    for word in range(4):
+                        states[0, word] = states[AHEAD, word]
+                _draw_events(AHEAD, dim, cooling, n, threshold_i, threshold_j, states, pairs,
+                             draws)
+                drawn = True
+                e = 0
+            # the pair drawn RING events ago; this event's is stored and prefetched
+            i = ring[2 * head]
+            j = ring[2 * head + 1]
+            ni = pairs[e, 0]
+            nj = pairs[e, 1]
+            ring[2 * head] = ni
+            ring[2 * head + 1] = nj
+            prefetch_row(state, ni)
+            prefetch_row(state, nj)
+            head += 1
+            if head == n_ring:
+                head = 0
             a = species_of(i, bounds)
             b = species_of(j, bounds)
 
@@ -346,11 +418,14 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
                 a2 = state[i, 2]
                 b2 = state[j, 2]
             if not cooling:
-                z0, z1, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+                z0 = draws[e, 0]
+                z1 = draws[e, 1]
                 if dim >= 2:
-                    z2, z3, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+                    z2 = draws[e, 2]
+                    z3 = draws[e, 3]
                 if dim >= 3:
-                    z4, z5, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+                    z4 = draws[e, 4]
+                    z5 = draws[e, 5]
                 em_i, sd_i = _bath_factors(t - state[i, dim], friction[a], stat_var[a],
                                            noise[a], has_friction)
                 em_j, sd_j = _bath_factors(t - state[j, dim], friction[b], stat_var[b],
@@ -395,13 +470,31 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
                     r2 = (p2 + q2) / total_mass
                 if cooling:
                     factor = 1.0 / math.sqrt(energy * temperature_factor)
-                _buffer_sample(buffer, fill, a, dim, a0 - r0, a1 - r1, a2 - r2, factor, capacity,
-                               w, sums, counts, hist_v, hist_c, hist_s, v_lo, v_iw, c_lo, c_iw,
-                               s_iw, c_inv, partial)
-                _buffer_sample(buffer, fill, b, dim, b0 - r0, b1 - r1, b2 - r2, factor, capacity,
-                               w, sums, counts, hist_v, hist_c, hist_s, v_lo, v_iw, c_lo, c_iw,
-                               s_iw, c_inv, partial)
-            e0, e1, e2, s0, s1, s2, s3 = direction(dim, s0, s1, s2, s3)
+                # the two samples written in place (buffer[a, k], no row view: an inlined
+                # helper taking the arrays cost a reference count per array per event)
+                k = fill[a] * dim
+                buffer[a, k] = (a0 - r0) * factor
+                if dim >= 2:
+                    buffer[a, k + 1] = (a1 - r1) * factor
+                if dim >= 3:
+                    buffer[a, k + 2] = (a2 - r2) * factor
+                fill[a] += 1
+                if fill[a] == capacity:
+                    _record_row(buffer, a, capacity, dim, w, sums, counts, hist_v, hist_c,
+                                hist_s, v_lo, v_iw, c_lo, c_iw, s_iw, c_inv, partial)
+                    fill[a] = 0
+                k = fill[b] * dim
+                buffer[b, k] = (b0 - r0) * factor
+                if dim >= 2:
+                    buffer[b, k + 1] = (b1 - r1) * factor
+                if dim >= 3:
+                    buffer[b, k + 2] = (b2 - r2) * factor
+                fill[b] += 1
+                if fill[b] == capacity:
+                    _record_row(buffer, b, capacity, dim, w, sums, counts, hist_v, hist_c,
+                                hist_s, v_lo, v_iw, c_lo, c_iw, s_iw, c_inv, partial)
+                    fill[b] = 0
+            e0, e1, e2 = draws[e, 6], draws[e, 7], draws[e, 8]
             a0, a1, a2, b0, b1, b2, gs = _collide(dim, a0, a1, a2, b0, b1, b2, e0, e1, e2,
                                                   partner_w[a, b], partner_w[b, a])
             state[i, 0] = a0
@@ -420,9 +513,11 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
                 if energy < energy_low:
                     energy, more = rescale(state, bounds, masses, total_mass, dim, energy_low)
                     doublings += more
-            gap, s0, s1, s2, s3 = exponential(s0, s1, s2, s3)
-            t = t + gap * mean_gap
-        rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+            t = t + draws[e, 9] * mean_gap
+            e += 1
+        if drawn:
+            for word in range(4):
+                rng[word] = states[e, word]
         ints[0] = head
         ints[1] += done
         ints[2] = doublings
