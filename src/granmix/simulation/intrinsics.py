@@ -5,7 +5,8 @@ Each is inlined into the kernels that call it, so it costs no call:
 * :func:`prefetch_row`: a cache prefetch hint (no effect on results);
 * :func:`store_row`: one 16-byte store of a particle's ``(v, t)``;
 * :func:`fused_multiply_add`: ``llvm.fma`` (one rounding: the same bits on every machine);
-* :func:`power_sums_x4`: the unrolled power sums of the measurement, in a fixed order.
+* :func:`power_sums_x4`: the unrolled power sums of the measurement, in a fixed order;
+* :func:`unlikely`: a branch hint (no effect on results).
 
 Numba's cache (``cache=True``) keys a kernel on its own source file only: a
 change here, in :mod:`.ou` or in :mod:`.rng` is not seen by the kernels that
@@ -21,7 +22,7 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["fused_multiply_add", "power_sums_x4", "prefetch_row", "store_row"]
+__all__ = ["fused_multiply_add", "power_sums_x4", "prefetch_row", "store_row", "unlikely"]
 
 
 @intrinsic
@@ -135,5 +136,23 @@ def power_sums_x4(typingctx, values, blocks, scale, out):
             pointer = builder.gep(target, [context.get_constant(types.intp, order)])
             builder.store(builder.fadd(builder.load(pointer), total), pointer)
         return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def unlikely(typingctx, condition):
+    """``condition``, marked as rarely true for LLVM (``llvm.expect``): the block it
+    guards (a call, say) is laid out, and its register spills placed, off the hot path.
+    No effect on results."""
+    if not isinstance(condition, types.Boolean):
+        return None
+    sig = types.boolean(types.boolean)
+
+    def codegen(context, builder, signature, args):
+        bit = ir.IntType(1)
+        function = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(bit, [bit, bit]), "llvm.expect.i1")
+        return builder.call(function, [args[0], ir.Constant(bit, 0)])
 
     return sig, codegen

@@ -54,10 +54,10 @@ import math
 import numpy as np
 from numba import njit
 
-from .intrinsics import fused_multiply_add, prefetch_row
+from .intrinsics import fused_multiply_add, prefetch_row, unlikely
 from .kernels import (BUFFER, add_even_powers, add_to_sums, count_bins, draw_pair,
                       next_pair, pair_thresholds, pairs_this_step, species_of)
-from .ou import expm1_nonpositive
+from .ou import expm1_nonpositive, ou_constants, ou_factors_pair
 from .rng import exponential, normal_pair, uniform
 
 __all__ = [
@@ -382,10 +382,11 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
         window_end = window_t0 + (w + 1) * window_dt
         partial = np.empty(sums.shape[2])
         threshold_i, threshold_j = pair_thresholds(n)
+        constants = ou_constants()
         z0 = z1 = z2 = z3 = z4 = z5 = 0.0
         done = 0
         while t < t_end:
-            if e == AHEAD:
+            if unlikely(e == AHEAD):
                 if drawn:
                     for word in range(4):
                         states[0, word] = states[AHEAD, word]
@@ -426,10 +427,15 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
                 if dim >= 3:
                     z4 = draws[e, 4]
                     z5 = draws[e, 5]
-                em_i, sd_i = _bath_factors(t - state[i, dim], friction[a], stat_var[a],
-                                           noise[a], has_friction)
-                em_j, sd_j = _bath_factors(t - state[j, dim], friction[b], stat_var[b],
-                                           noise[b], has_friction)
+                if has_friction:  # both particles' factors in one 2-wide computation
+                    em_i, em_j, sd_i, sd_j = ou_factors_pair(
+                        t - state[i, dim], t - state[j, dim], friction[a], friction[b],
+                        stat_var[a], stat_var[b], constants)
+                else:
+                    em_i, sd_i = _bath_factors(t - state[i, dim], friction[a], stat_var[a],
+                                               noise[a], has_friction)
+                    em_j, sd_j = _bath_factors(t - state[j, dim], friction[b], stat_var[b],
+                                               noise[b], has_friction)
                 # particle i takes z0, z2, z4, particle j z1, z3, z5
                 a0 = _ou_component(a0, em_i, sd_i, z0)
                 b0 = _ou_component(b0, em_j, sd_j, z1)
@@ -449,7 +455,7 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
                         p2, q2 = _neumaier(p2, q2, masses[a] * sd_i * z4)
                         p2, q2 = _neumaier(p2, q2, masses[b] * sd_j * z5)
             if measure:
-                if t >= window_end and w < n_windows - 1:
+                if unlikely(t >= window_end) and w < n_windows - 1:
                     for species in range(n_species):  # the old window is complete
                         if fill[species] > 0:
                             _record_block_nd(buffer[species], fill[species], dim, species, w,
@@ -479,7 +485,7 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
                 if dim >= 3:
                     buffer[a, k + 2] = (a2 - r2) * factor
                 fill[a] += 1
-                if fill[a] == capacity:
+                if unlikely(fill[a] == capacity):
                     _record_row(buffer, a, capacity, dim, w, sums, counts, hist_v, hist_c,
                                 hist_s, v_lo, v_iw, c_lo, c_iw, s_iw, c_inv, partial)
                     fill[a] = 0
@@ -490,7 +496,7 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
                 if dim >= 3:
                     buffer[b, k + 2] = (b2 - r2) * factor
                 fill[b] += 1
-                if fill[b] == capacity:
+                if unlikely(fill[b] == capacity):
                     _record_row(buffer, b, capacity, dim, w, sums, counts, hist_v, hist_c,
                                 hist_s, v_lo, v_iw, c_lo, c_iw, s_iw, c_inv, partial)
                     fill[b] = 0
@@ -510,7 +516,7 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
             done += 1
             if cooling:
                 energy -= loss[a, b] * gs * gs
-                if energy < energy_low:
+                if unlikely(energy < energy_low):
                     energy, more = rescale(state, bounds, masses, total_mass, dim, energy_low)
                     doublings += more
             t = t + draws[e, 9] * mean_gap

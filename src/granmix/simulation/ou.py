@@ -26,7 +26,7 @@ from numba.extending import intrinsic
 
 from .intrinsics import fused_multiply_add
 
-__all__ = ["expm1_nonpositive", "ou_constants", "ou_pair", "ou_step"]
+__all__ = ["expm1_nonpositive", "ou_constants", "ou_factors_pair", "ou_pair", "ou_step"]
 
 
 _LOG2_E = 1.4426950408889634
@@ -107,33 +107,9 @@ def ou_pair(typingctx, state, i, j, t, friction_i, friction_j, var_i, var_j, z_i
     sig = types.UniTuple(f64, 4)(state, types.intp, types.intp, *([f64] * 7), constants)
 
     def codegen(context, builder, signature, args):
-        double = ir.DoubleType()
-        vector = ir.VectorType(double, 2)
+        vector = ir.VectorType(ir.DoubleType(), 2)
         i32 = ir.IntType(32)
-        i64 = ir.IntType(64)
-        ivector = ir.VectorType(i64, 2)
-        module = builder.module
-
-        def intrinsic_call(name, arity, *operands):
-            function = cgutils.get_or_insert_function(
-                module, ir.FunctionType(vector, [vector] * arity), name)
-            return builder.call(function, operands)
-
-        def pack(a, b):
-            low = builder.insert_element(ir.Constant(vector, ir.Undefined), a, i32(0))
-            return builder.insert_element(low, b, i32(1))
-
-        index = {c: k for k, c in enumerate(_OU_CONSTANTS)}
-        undefined = ir.Constant(vector, ir.Undefined)
-        zeros = ir.Constant(ir.VectorType(i32, 2), [0, 0])
-
-        def splat(c):
-            scalar = builder.extract_value(args[10], index[c])
-            return builder.shuffle_vector(builder.insert_element(undefined, scalar, i32(0)),
-                                          undefined, zeros)
-
-        def fma(a, b, c):
-            return intrinsic_call("llvm.fma.v2f64", 3, a, b, c)
+        pack, splat, fma, intrinsic_call = _vector_helpers(context, builder, args[10])
 
         def row(index):
             view = context.make_array(signature.args[0])(context, builder, args[0])
@@ -149,29 +125,94 @@ def ou_pair(typingctx, state, i, j, t, friction_i, friction_j, var_i, var_j, z_i
         last = builder.shuffle_vector(row_i, row_j, ir.Constant(two, [1, 3]))
         dt = builder.fsub(pack(args[3], args[3]), last)
         friction, var, z = (pack(args[k], args[k + 1]) for k in range(4, 10, 2))
-        x = builder.fmul(builder.fneg(friction), dt)
-        # max(x, -40.0) as numba's max: x if x >= -40 (never NaN here)
-        x = builder.select(builder.fcmp_ordered(">=", x, splat(-40.0)), x, splat(-40.0))
-        k = intrinsic_call("llvm.floor.v2f64", 1, fma(x, splat(_LOG2_E), splat(0.5)))
-        r = fma(k, splat(-_LN2_LO), fma(k, splat(-_LN2_HI), x))
-        r2 = builder.fmul(r, r)
-        r4 = builder.fmul(r2, r2)
-        q0 = fma(fma(splat(_C5), r, splat(_C4)), r2, fma(splat(_C3), r, splat(_C2)))
-        q1 = fma(fma(splat(_C9), r, splat(_C8)), r2, fma(splat(_C7), r, splat(_C6)))
-        q2 = fma(fma(splat(_C13), r, splat(_C12)), r2, fma(splat(_C11), r, splat(_C10)))
-        p = fma(r2, fma(fma(q2, r4, q1), r4, q0), r)
-        # 2^k for the integer k in [-58, 0]: exponent field 1023 + k
-        exponent = builder.add(builder.fptosi(k, ivector), ir.Constant(ivector, [1023, 1023]))
-        scale = builder.bitcast(builder.shl(exponent, ir.Constant(ivector, [52, 52])), vector)
-        em = fma(scale, p, builder.fsub(scale, splat(1.0)))
-        variance = builder.fmul(builder.fmul(builder.fneg(em), builder.fadd(splat(2.0), em)),
-                                var)
-        kick = builder.fmul(intrinsic_call("llvm.sqrt.v2f64", 1, variance), z)
+        em, root = _em_and_root(builder, intrinsic_call, splat, fma, friction, dt, var)
+        kick = builder.fmul(root, z)
         v_new = builder.fadd(fma(em, v, v), kick)
         out = [builder.extract_element(vec, i32(lane)) for vec in (v_new, kick)
                for lane in (0, 1)]
         return context.make_tuple(builder, signature.return_type, [out[0], out[1], out[2],
                                                                    out[3]])
+
+    return sig, codegen
+
+
+def _em_and_root(builder, intrinsic_call, splat, fma, friction, dt, var):
+    """LLVM code of ``em = expm1(-friction dt)`` (as :func:`expm1_nonpositive`) and
+    ``sqrt(-em (2 + em) var)`` in 2-wide vectors, for :func:`ou_pair` and
+    :func:`ou_factors_pair` (the same instructions in both)."""
+    vector = ir.VectorType(ir.DoubleType(), 2)
+    ivector = ir.VectorType(ir.IntType(64), 2)
+    x = builder.fmul(builder.fneg(friction), dt)
+    # max(x, -40.0) as numba's max: x if x >= -40 (never NaN here)
+    x = builder.select(builder.fcmp_ordered(">=", x, splat(-40.0)), x, splat(-40.0))
+    k = intrinsic_call("llvm.floor.v2f64", 1, fma(x, splat(_LOG2_E), splat(0.5)))
+    r = fma(k, splat(-_LN2_LO), fma(k, splat(-_LN2_HI), x))
+    r2 = builder.fmul(r, r)
+    r4 = builder.fmul(r2, r2)
+    q0 = fma(fma(splat(_C5), r, splat(_C4)), r2, fma(splat(_C3), r, splat(_C2)))
+    q1 = fma(fma(splat(_C9), r, splat(_C8)), r2, fma(splat(_C7), r, splat(_C6)))
+    q2 = fma(fma(splat(_C13), r, splat(_C12)), r2, fma(splat(_C11), r, splat(_C10)))
+    p = fma(r2, fma(fma(q2, r4, q1), r4, q0), r)
+    # 2^k for the integer k in [-58, 0]: exponent field 1023 + k
+    exponent = builder.add(builder.fptosi(k, ivector), ir.Constant(ivector, [1023, 1023]))
+    scale = builder.bitcast(builder.shl(exponent, ir.Constant(ivector, [52, 52])), vector)
+    em = fma(scale, p, builder.fsub(scale, splat(1.0)))
+    variance = builder.fmul(builder.fmul(builder.fneg(em), builder.fadd(splat(2.0), em)), var)
+    return em, intrinsic_call("llvm.sqrt.v2f64", 1, variance)
+
+
+def _vector_helpers(context, builder, constants):
+    """``(pack, splat, fma, intrinsic_call)`` for 2-wide double vectors; ``splat`` reads
+    the constants tuple of :func:`ou_constants`."""
+    double = ir.DoubleType()
+    vector = ir.VectorType(double, 2)
+    i32 = ir.IntType(32)
+    module = builder.module
+
+    def intrinsic_call(name, arity, *operands):
+        function = cgutils.get_or_insert_function(
+            module, ir.FunctionType(vector, [vector] * arity), name)
+        return builder.call(function, operands)
+
+    def pack(a, b):
+        low = builder.insert_element(ir.Constant(vector, ir.Undefined), a, i32(0))
+        return builder.insert_element(low, b, i32(1))
+
+    index = {c: k for k, c in enumerate(_OU_CONSTANTS)}
+    undefined = ir.Constant(vector, ir.Undefined)
+    zeros = ir.Constant(ir.VectorType(i32, 2), [0, 0])
+
+    def splat(c):
+        scalar = builder.extract_value(constants, index[c])
+        return builder.shuffle_vector(builder.insert_element(undefined, scalar, i32(0)),
+                                      undefined, zeros)
+
+    def fma(a, b, c):
+        return intrinsic_call("llvm.fma.v2f64", 3, a, b, c)
+
+    return pack, splat, fma, intrinsic_call
+
+
+@intrinsic
+def ou_factors_pair(typingctx, dt_i, dt_j, friction_i, friction_j, var_i, var_j, constants):
+    """``(em_i, em_j, sd_i, sd_j)`` of two exact OU transitions with friction over
+    ``dt_i`` and ``dt_j``: ``em = expm1(-friction dt)``, ``sd = sqrt(-em (2 + em) var)``,
+    in one 2-wide vector computation, lane by lane the same IEEE operations as
+    :func:`expm1_nonpositive` and :func:`ou_step` (the same bits, tested). For the
+    d-vector kernels, which apply one pair of factors to every component.
+    ``constants`` is :func:`ou_constants`.
+    """
+    f64 = types.float64
+    sig = types.UniTuple(f64, 4)(*([f64] * 6), constants)
+
+    def codegen(context, builder, signature, args):
+        i32 = ir.IntType(32)
+        pack, splat, fma, intrinsic_call = _vector_helpers(context, builder, args[6])
+        dt, friction, var = (pack(args[k], args[k + 1]) for k in range(0, 6, 2))
+        em, root = _em_and_root(builder, intrinsic_call, splat, fma, friction, dt, var)
+        out = [builder.extract_element(vec, i32(lane)) for vec in (em, root)
+               for lane in (0, 1)]
+        return context.make_tuple(builder, signature.return_type, out)
 
     return sig, codegen
 
