@@ -21,6 +21,7 @@ from granmix import theory
 from granmix.model import Bath, Mixture, Model, collide_vectors
 from granmix.simulation import Run, SimulationSettings, simulate
 from granmix.simulation import kernels_nd, run_file
+from granmix.simulation.probes import ou_factors_pair_array
 from granmix.simulation.rng import seed_states
 from granmix.sonine import sonine_coefficients
 
@@ -149,6 +150,56 @@ def test_directions_are_unit_vectors_uniform_on_the_sphere(d):
     second = s.T @ s / n
     np.testing.assert_allclose(second, np.eye(d) / d, atol=5 / math.sqrt(n))
     np.testing.assert_allclose((s ** 4).mean(axis=0), 3 / (d * (d + 2)), atol=5 / math.sqrt(n))
+
+
+def test_vector_ou_factors_are_bit_identical_to_the_scalar_ones():
+    """The d-vector kernel's 2-wide OU factors (em, sd) of a colliding pair give the scalar
+    expm1/sqrt bits, from Gamma dt = 0 and tiny (expm1's precision) to beyond the -40 cut."""
+    rng = np.random.default_rng(9)
+    n = 100_000
+    gamma_dt = np.concatenate([10.0 ** rng.uniform(-300, 2, n // 2), rng.exponential(0.2, n // 2)])
+    gamma_dt[:8] = [0.0, 5e-324, math.log(2) / 2, 0.3466, 1.0, 40.0, 41.0, 800.0]
+    rng.shuffle(gamma_dt)
+    friction = rng.uniform(0.001, 2.0, n)
+    pair, single = ou_factors_pair_array(gamma_dt / friction, friction, rng.uniform(0.1, 10.0, n))
+    assert np.array_equal(pair.view(np.uint64), single.view(np.uint64))
+
+
+@pytest.mark.parametrize("cooling", [False, True])
+def test_exact_kernel_stopping_inside_a_block_of_draws_leaves_the_event_by_event_stream(cooling):
+    """The exact d-vector kernel draws the random numbers of several events ahead; a run
+    that stops inside such a block (any t_end) leaves the generator after its last event's
+    draws, as drawing event by event would, and runs in pieces equal one run."""
+    d = 3
+    model = mixture_model(d, **MIXTURES["light-minority"], friction=0.0 if cooling else 0.5,
+                          noise=0.0 if cooling else 0.5)
+    settings = SimulationSettings(n_particles=200, t_equilibrate=0.0, t_run=10.0,
+                                  sample_every=1.0, batches=2, seed=4, threads=1)
+    whole, pieces = Run.start(model, settings), Run.start(model, settings)
+    start_rng = whole.replicas[0].rng.copy()
+    start_ring = whole.replicas[0].ring.copy()
+    whole._exact_kernel(whole.replicas[0], 7.3, False)
+    for target in np.linspace(0.01, 7.3, 37):  # 37 calls, most ending inside a block
+        pieces._exact_kernel(pieces.replicas[0], float(target), False)
+    rep, other = whole.replicas[0], pieces.replicas[0]
+    done = int(rep.ints[1])
+    assert 100 < done == int(other.ints[1])
+    for name in ("state", "rng", "ring", "clock"):
+        np.testing.assert_array_equal(getattr(rep, name), getattr(other, name), err_msg=name)
+    # the stream, event by event: done events' pairs, normals, direction and waiting time
+    states = np.zeros((done + 1, 4), dtype=np.uint64)
+    states[0] = start_rng
+    pairs = np.zeros((done, 2), dtype=np.int64)
+    draws = np.zeros((done, 10))
+    threshold_i, threshold_j = (np.uint64(2**32 % 200), np.uint64(2**32 % 199))
+    kernels_nd._draw_events(done, d, cooling, 200, threshold_i, threshold_j, states, pairs,
+                            draws)
+    np.testing.assert_array_equal(rep.rng, states[done])
+    ring = np.concatenate([start_ring.reshape(-1, 2), pairs]).reshape(-1)
+    n_ring = start_ring.size // 2
+    expected = ring[2 * done: 2 * (done + n_ring)].reshape(n_ring, 2)
+    head = int(rep.ints[0])  # the ring holds the last n_ring pairs drawn, oldest at head
+    np.testing.assert_array_equal(np.roll(rep.ring.reshape(-1, 2), -head, axis=0), expected)
 
 
 # --------------------------------------------------------------------------

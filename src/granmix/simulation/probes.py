@@ -18,10 +18,11 @@ from numba import njit
 
 from .kernels import (BUFFER, collide_pair, draw_pair, pair_thresholds, pairs_this_step,
                       record_window, species_of)
-from .ou import expm1_nonpositive, ou_constants, ou_pair, ou_step
+from .ou import expm1_nonpositive, ou_constants, ou_factors_pair, ou_pair, ou_step
 from .rng import next_u64, normal_pair
 
-__all__ = ["draw_normals", "draw_pairs", "draw_raw", "expm1_array", "ou_pair_array",
+__all__ = ["draw_normals", "draw_pairs", "draw_raw", "expm1_array", "ou_factors_pair_array",
+           "ou_pair_array",
            "run_paper_stepwise"]
 
 
@@ -55,6 +56,25 @@ def ou_pair_array(state, t, friction, stat_var, z):
     for k in range(n):
         single[k, 0], single[k, 1] = ou_step(state[k, 0], t - state[k, 1], friction[k],
                                               stat_var[k], 0.0, True, z[k])
+    return pair, single
+
+
+@njit(cache=True)
+def ou_factors_pair_array(dt, friction, stat_var):
+    """:func:`ou_factors_pair` on entries (2 k, 2 k + 1) and, for comparison, the
+    scalar ``em = expm1_nonpositive(-friction dt)``, ``sd = sqrt(-em (2 + em) var)``
+    on each; returns both, shape (n, 2) each, ``(em, sd)`` per entry; for tests."""
+    n = dt.shape[0]
+    pair = np.empty((n, 2))
+    single = np.empty((n, 2))
+    constants = ou_constants()
+    for k in range(0, n - 1, 2):
+        em_i, em_j, sd_i, sd_j = ou_factors_pair(dt[k], dt[k + 1], friction[k], friction[k + 1],
+                                                 stat_var[k], stat_var[k + 1], constants)
+        pair[k, 0], pair[k + 1, 0], pair[k, 1], pair[k + 1, 1] = em_i, em_j, sd_i, sd_j
+    for k in range(n):
+        em = expm1_nonpositive(-friction[k] * dt[k])
+        single[k, 0], single[k, 1] = em, math.sqrt(-em * (2.0 + em) * stat_var[k])
     return pair, single
 
 
