@@ -1,6 +1,6 @@
 """Speed of the exact scheme with d-vector velocities and in free cooling (not a test).
 
-Run:  python benchmarks/bench_dimensions.py [--sizes 1e5,1e7] [--repeat 3]
+Run:  python benchmarks/bench_dimensions.py [--sizes 1e5,1e7] [--repeat 3] [--out FILE]
 
 Work is counted in pair collisions per CPU second of the one thread that
 runs it (``time.thread_time``, robust to other jobs on the cores), for the
@@ -13,7 +13,9 @@ mixture; the d-dimensional and freely cooling runs use
 The mixture: the paper's (m = (1, 0.5), r = 0.5, p = 0.5, tau_c = 25) with
 its bath (friction, "driven"), or none ("cooling"). Targets: d = 3 driven,
 measuring, >= 15 M pair collisions/s at N = 1e5 (>= 10 M at 1e7); free
-cooling as fast as driven. The table goes to benchmarks/results/dimensions.md.
+cooling as fast as driven. The table goes to ``--out`` (default
+benchmarks/results/dimensions.md); sizes of 1e6 and more are timed once
+(``--large-repeat``), each from a fresh state.
 """
 
 from __future__ import annotations
@@ -73,23 +75,30 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1e5")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--large-repeat", type=int, default=1,
+                        help="timed runs per case at N >= 1e6 (the best is kept)")
     parser.add_argument("--collisions", type=float, default=2e7,
                         help="pair collisions per timed run")
+    parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args()
     sizes = [int(float(x)) for x in args.sizes.split(",")]
     for _, d, cooling, measure in CASES:  # compile (or load from the cache) first
         pair_rate(1000, d, cooling, measure, 1e4)
     rows = []
     for n in sizes:
-        rates = {}
-        for label, d, cooling, measure in CASES:
-            rates[label] = max(pair_rate(n, d, cooling, measure, args.collisions)
-                               for _ in range(args.repeat))
+        # round robin over the cases, the best of each kept: a change in the load of
+        # the shared cores then hits every case alike, not one
+        rates = {label: 0.0 for label, *_ in CASES}
+        for _ in range(args.repeat if n < 10**6 else args.large_repeat):
+            for label, d, cooling, measure in CASES:
+                rates[label] = max(rates[label],
+                                   pair_rate(n, d, cooling, measure, args.collisions))
+        for label in rates:
             print(f"N = {n:.0e} {label}: {rates[label]:.1f} M pair collisions/s", flush=True)
         rows.append((n, rates))
-    RESULTS.parent.mkdir(exist_ok=True)
-    RESULTS.write_text(render(rows, args))
-    print(RESULTS.read_text())
+    args.out.parent.mkdir(exist_ok=True)
+    args.out.write_text(render(rows, args))
+    print(args.out.read_text())
 
 
 def render(rows, args) -> str:
@@ -102,7 +111,8 @@ def render(rows, args) -> str:
         f"`python benchmarks/bench_dimensions.py` on {now}, {platform.machine()}, "
         f"{os.cpu_count()} cores shared with other jobs (load average {load:.1f}), numpy "
         f"{np.__version__}, numba {numba.__version__}; exact scheme, one thread, one "
-        f"replica, best of {args.repeat}, {args.collisions:.0e} pair collisions each.", "",
+        f"replica, best of {args.repeat} (N >= 1e6: of {args.large_repeat}) taken round "
+        f"robin over the cases, {args.collisions:.0e} pair collisions each.", "",
         "Millions of pair collisions per CPU second (`time.thread_time`), measuring "
         "unless said; the ratio is to the d = 1 driven kernel in the same run.", "",
     ]

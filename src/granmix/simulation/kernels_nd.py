@@ -26,6 +26,19 @@ the disc, :math:`S = x^2 + y^2`; d = 2: :math:`((x^2 - y^2)/S, 2xy/S)` (the
 doubled angle); d = 3: :math:`(2x\\sqrt{1-S}, 2y\\sqrt{1-S}, 1 - 2S)`
 (G. Marsaglia, Ann. Math. Stat. 43, 645 (1972)); d = 1: :math:`\\hat s = 1`.
 
+Random numbers
+    The exact kernel draws the random numbers of :data:`AHEAD` events at a
+    time (:func:`_draw_events`: each event's pair, normals, direction and
+    waiting time, in the order drawing event by event takes them, so the
+    stream is that of one event at a time) and keeps the generator state
+    before each event, so a call that stops inside a block leaves ``rng``
+    after its last event. The draws' rare-path calls (the ziggurats' tails)
+    then sit outside the event loop, which had to spill its registers around
+    them: with the samples buffered in place and both particles' OU factors
+    in one 2-wide vector (:func:`.ou.ou_factors_pair`), measuring in d = 3
+    went from 0.2-0.3 to about 0.5 of the d = 1 kernel's speed
+    (benchmarks/results/dimensions.md).
+
 Free cooling
     The kinetic energy ``E`` is carried along (each collision removes
     ``loss[a, b] (g.s)^2``, ``loss = (1 - r^2) mu_ab / 2``); when it falls
@@ -564,7 +577,8 @@ def run_exact_nd(state, bounds, partner_w, loss, friction, stat_var, noise, mass
 
     Pseudocode of one event, at time ``t = clock[0]`` (as :func:`.kernels.run_exact`)::
 
-        (i, j) = ring[head]; ring[head] = new random pair; prefetch its rows
+        every AHEAD events: draw the next AHEAD events' random numbers
+        (i, j) = ring[head]; ring[head] = this event's new pair; prefetch its rows
         with a bath: advance i and j to t (exact OU, each component, own species)
         if measure: record the pre-collision v_i and v_j in window(t)
         draw s uniformly on the sphere; collide i, j along s
