@@ -2,7 +2,7 @@
 
 Each is inlined into the kernels that call it, so it costs no call:
 
-* :func:`prefetch_row`: a cache prefetch hint (no effect on results);
+* :func:`prefetch_row`, :func:`prefetch_item`: cache prefetch hints (no effect on results);
 * :func:`store_row`: one 16-byte store of a particle's ``(v, t)``;
 * :func:`fused_multiply_add`: ``llvm.fma`` (one rounding: the same bits on every machine);
 * :func:`power_sums_x4`: the unrolled power sums of the measurement, in a fixed order;
@@ -22,7 +22,8 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["fused_multiply_add", "power_sums_x4", "prefetch_row", "store_row", "unlikely"]
+__all__ = ["fused_multiply_add", "power_sums_x4", "prefetch_item", "prefetch_row", "store_row",
+           "unlikely"]
 
 
 @intrinsic
@@ -154,5 +155,33 @@ def unlikely(typingctx, condition):
         function = cgutils.get_or_insert_function(
             builder.module, ir.FunctionType(bit, [bit, bit]), "llvm.expect.i1")
         return builder.call(function, [args[0], ir.Constant(bit, 0)])
+
+    return sig, codegen
+
+
+@intrinsic
+def prefetch_item(typingctx, array, row, column):
+    """Hint the CPU to fetch ``array[row, column]`` into cache (no effect on results): with
+    :func:`prefetch_row`, the line of a row's last item, for rows that can straddle two
+    cache lines (numpy aligns a large array to 16 bytes, not to its 32-byte rows)."""
+    if not isinstance(array, types.Array) or array.ndim != 2:
+        return None
+    sig = types.void(array, row, column)
+
+    def codegen(context, builder, signature, args):
+        array_type = signature.args[0]
+        view = context.make_array(array_type)(context, builder, args[0])
+        pointer = cgutils.get_item_pointer(
+            context, builder, array_type, view, [args[1], args[2]],
+            wraparound=False, boundscheck=False,
+        )
+        byte_pointer = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        function_type = ir.FunctionType(ir.VoidType(), [byte_pointer, i32, i32, i32])
+        function = cgutils.get_or_insert_function(
+            builder.module, function_type, "llvm.prefetch.p0"
+        )
+        builder.call(function, [builder.bitcast(pointer, byte_pointer), i32(1), i32(3), i32(1)])
+        return context.get_dummy_value()
 
     return sig, codegen

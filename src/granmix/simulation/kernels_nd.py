@@ -67,7 +67,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .intrinsics import fused_multiply_add, prefetch_row, unlikely
+from .intrinsics import fused_multiply_add, prefetch_item, prefetch_row, unlikely
 from .kernels import (BUFFER, add_even_powers, add_to_sums, count_bins, draw_pair,
                       next_pair, pair_thresholds, pairs_this_step, species_of)
 from .ou import expm1_nonpositive, ou_constants, ou_factors_pair
@@ -416,6 +416,9 @@ def _exact_nd_variant(dim, measure, has_friction, cooling):
             ring[2 * head + 1] = nj
             prefetch_row(state, ni)
             prefetch_row(state, nj)
+            if dim >= 2:  # a row of 24 or 32 bytes can straddle two cache lines
+                prefetch_item(state, ni, dim)
+                prefetch_item(state, nj, dim)
             head += 1
             if head == n_ring:
                 head = 0
