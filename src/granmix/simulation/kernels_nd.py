@@ -35,9 +35,9 @@ Random numbers
     after its last event. The draws' rare-path calls (the ziggurats' tails)
     then sit outside the event loop, which had to spill its registers around
     them: with the samples buffered in place and both particles' OU factors
-    in one 2-wide vector (:func:`.ou.ou_factors_pair`), measuring in d = 3
-    went from 0.2-0.3 to about 0.5 of the d = 1 kernel's speed
-    (benchmarks/results/dimensions.md).
+    in one 2-wide vector (:func:`.ou.ou_factors_pair`) and both cache lines
+    of a row prefetched, measuring in d = 3 went from 0.19 to 0.44 of the
+    d = 1 kernel's speed at N = 1e5 (benchmarks/results/dimensions.md).
 
 Free cooling
     The kinetic energy ``E`` is carried along (each collision removes
