@@ -2,7 +2,7 @@
 against r, the APPROXIMATE theory beside the exact DSMC.
 
 Run:  python examples/hard_spheres_mixture.py [--out docs/figures/hard_spheres_mixture.png] [--force]
-      (18 DSMC runs: 201 s on a shared core, about 2 minutes on a free one; writes the PNG
+      (18 DSMC runs: 39 s on a shared core; writes the PNG
       and, beside it, the CSV of the DSMC points and the theory at them,
       hard_spheres_mixture.csv; --replot redraws the PNG from that CSV in seconds)
 
@@ -20,7 +20,7 @@ lighter), as in Montanero & Garzó, Granular Matter 4, 17 (2002). Theory lines
   :func:`~granmix.theory.hard_spheres.sonine_mixture_a2`).
 
 DSMC points: :func:`granmix.simulation.hard_spheres.simulate_hard_spheres` (exact: no time
-step), N = 20000, 20 collisions per particle to reach the HCS, then 200 measured in 20
+step), N = 20000, 20 collisions per particle to reach the HCS, then 800 measured in 20
 batches (error bars: one standard error, delete-one-batch jackknife), a fixed seed per point.
 """
 
@@ -43,7 +43,7 @@ from granmix.theory.hard_spheres import (maxwellian_temperature_ratio, sonine_mi
 MASS_RATIOS = (4.0, 10.0)
 R_LINE = np.linspace(0.05, 1.0, 96)
 R_POINTS = (0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1)
-SETTINGS = dict(n_particles=20_000, equilibrate=20, run=200, sample_every=1, batches=20)
+SETTINGS = dict(n_particles=20_000, equilibrate=20, run=800, sample_every=1, batches=20)
 MARKERS = {4.0: "o", 10.0: "s"}
 
 
