@@ -40,9 +40,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 from granmix.model import Model, hemisphere_moment
 from granmix.simulation.hard_spheres import HardSphereSettings, simulate_hard_spheres
+from granmix.simulation.rng import exponential, seed_states, uniform
 
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_dimensions import pair_rate  # noqa: E402  (the d = 1 Maxwell baseline)
@@ -63,6 +65,8 @@ def model(species: int, bath: bool) -> Model:
                               diameters=[1.0, 1.0], density=1.0, **drive)
 
 
+#: collisions per particle between snapshots in the sparse-measuring case
+SPARSE = 4
 CASES = [  # (label, species, OU bath)
     ("one species, OU bath", 1, True),
     ("one species, free cooling", 1, False),
@@ -74,16 +78,88 @@ CASES = [  # (label, species, OU bath)
 # --------------------------------------------------------------------------
 # granmix's exact DSMC
 # --------------------------------------------------------------------------
-def exact_speed(m: Model, n: int, collisions: float, seed: int = 1):
+def exact_speed(m: Model, n: int, collisions: float, seed: int = 1, sample_every: float = 1):
     """(M accepted collisions per CPU second, acceptance, violations per collision, result)."""
-    settings = HardSphereSettings(n_particles=n, equilibrate=1, run=collisions, sample_every=1,
-                                  batches=2, seed=seed)
+    settings = HardSphereSettings(n_particles=n, equilibrate=1, run=collisions,
+                                  sample_every=sample_every, batches=2, seed=seed)
     start = _clock()
     result = simulate_hard_spheres(m, settings)
     elapsed = _clock() - start
-    per_chunk = max(1, int(round(n / 2)))  # the equilibration's one chunk
-    total = result.collisions + per_chunk
+    # the equilibration's collisions (at least one chunk of sample_every per particle)
+    total = result.collisions + result.extra["equilibrate_collisions"] * n / 2
     return total / elapsed / 1e6, result.acceptance, result.violation_rate, result
+
+
+# --------------------------------------------------------------------------
+# the straightforward compiled scheme: one global bound 2 max|v|
+# --------------------------------------------------------------------------
+@njit(inline="always")
+def _sphere_point(s0, s1, s2, s3):
+    """A uniform point on the unit sphere (Marsaglia 1972)."""
+    while True:
+        x, s0, s1, s2, s3 = uniform(s0, s1, s2, s3)
+        y, s0, s1, s2, s3 = uniform(s0, s1, s2, s3)
+        x, y = 2 * x - 1, 2 * y - 1
+        q = x * x + y * y
+        if q < 1.0:
+            h = 2.0 * math.sqrt(1.0 - q)
+            return x * h, y * h, 1.0 - 2.0 * q, s0, s1, s2, s3
+
+
+@njit(cache=False)
+def _global_bound_events(v, bound, partner_w, rng, count):
+    """``count`` accepted collisions of one species in d = 3 without a bath: candidates i, j
+    uniform, accepted with probability |g| / bound (bound >= 2 max|v| >= every |g|), the
+    Lambert direction; returns the candidates."""
+    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
+    n = v.shape[0]
+    accepted = 0
+    candidates = 0
+    t = 0.0
+    while accepted < count:
+        gap, s0, s1, s2, s3 = exponential(s0, s1, s2, s3)
+        t += gap  # the clock (in units of the candidates' mean gap)
+        candidates += 1
+        x, s0, s1, s2, s3 = uniform(s0, s1, s2, s3)
+        i = min(int(x * n), n - 1)  # uniform to 2^-53 (a timing baseline)
+        x, s0, s1, s2, s3 = uniform(s0, s1, s2, s3)
+        j = min(int(x * (n - 1)), n - 2)
+        if j >= i:
+            j += 1
+        g0, g1, g2 = v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], v[i, 2] - v[j, 2]
+        gnorm = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+        u, s0, s1, s2, s3 = uniform(s0, s1, s2, s3)
+        if u * bound <= gnorm:
+            e0, e1, e2, s0, s1, s2, s3 = _sphere_point(s0, s1, s2, s3)
+            h0, h1, h2 = (0.5 * partner_w * (g0 + gnorm * e0), 0.5 * partner_w * (g1 + gnorm * e1),
+                          0.5 * partner_w * (g2 + gnorm * e2))
+            v[i, 0] -= h0
+            v[i, 1] -= h1
+            v[i, 2] -= h2
+            v[j, 0] += h0
+            v[j, 1] += h1
+            v[j, 2] += h2
+            accepted += 1
+    rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+    return candidates
+
+
+def global_bound_speed(n: int, collisions: float, seed: int = 1):
+    """(M accepted collisions per CPU second, acceptance) of the straightforward scheme: one
+    species, d = 3, r = R, free cooling, chunks of one collision per particle, each ending
+    with the rescaling to T = 1 and the bound 2 max|v| (no snapshot moments)."""
+    rng = seed_states(seed, 1)[0]
+    v = np.random.default_rng(seed).normal(size=(n, 3))
+    partner_w = (1 + R) / 2  # (1 + r) m / (m + m); (g.s) s = (g + |g| e) / 2
+    _global_bound_events(v.copy(), 10.0, partner_w, rng.copy(), 10)  # compile
+    accepted = candidates = 0
+    start = _clock()
+    for _ in range(int(collisions)):
+        v *= math.sqrt(3 * n / np.sum(v * v))
+        bound = 2 * float(np.sqrt(np.max(np.sum(v * v, axis=1))))
+        candidates += _global_bound_events(v, bound, partner_w, rng, n // 2)
+        accepted += n // 2
+    return accepted / (_clock() - start) / 1e6, accepted / candidates
 
 
 # --------------------------------------------------------------------------
@@ -235,6 +311,18 @@ def main() -> None:
                   f"per collision; d = 1 Maxwell baseline {base:.2f} M/s; ratio "
                   f"{speed / base:.4f}", flush=True)
         exact[label] = runs
+    straightforward, sparse = [], []
+    for k in range(args.repeat):
+        base = pair_rate(n, 1, False, True, 1e7)
+        speed, acc = global_bound_speed(n, args.collisions, seed=1 + k)
+        straightforward.append((speed, acc, base))
+        print(f"straightforward global bound, one species, free cooling: {speed:.3f} M/s, "
+              f"acceptance {acc:.3f}; baseline {base:.2f} M/s", flush=True)
+        speed, acc, _, _ = exact_speed(model(1, False), n, args.collisions, seed=1 + k,
+                                       sample_every=SPARSE)
+        sparse.append((speed, acc, base))
+        print(f"exact, one species, free cooling, a snapshot every {SPARSE} collisions per "
+              f"particle: {speed:.3f} M/s; baseline {base:.2f} M/s", flush=True)
     bias = None
     if args.bias:
         m = model(2, True)
@@ -253,14 +341,14 @@ def main() -> None:
                 print(f"{label}: numpy NTC at dt = {args.dt} / nu: {speed:.4f} M/s; baseline "
                       f"{base:.2f} M/s", flush=True)
             ntc[label] = runs
-    text = render(exact, ntc, bias, args, loads)
+    text = render(exact, ntc, bias, args, loads, straightforward, sparse)
     print(text)
     if not args.no_write:
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
         RESULTS.write_text(text)
 
 
-def render(exact, ntc, bias, args, loads) -> str:
+def render(exact, ntc, bias, args, loads, straightforward=(), sparse=()) -> str:
     import numba
 
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
@@ -275,7 +363,7 @@ def render(exact, ntc, bias, args, loads) -> str:
         "x = (1/2, 1/2).", "",
         "Millions of accepted collisions per CPU second (`time.thread_time`) of the whole "
         f"`simulate_hard_spheres` call ({args.collisions:g} collisions per particle "
-        "measuring, a snapshot every one, plus one of equilibration); the ratio is to the "
+        "measuring, a snapshot every one, plus one chunk of equilibration); the ratio is to the "
         "d = 1 Maxwell exact kernel timed beside each run.", "",
         "| case | M collisions/s | / d = 1 Maxwell | acceptance | violations per collision |",
         "|---|---:|---:|---:|---:|",
@@ -284,6 +372,20 @@ def render(exact, ntc, bias, args, loads) -> str:
         lines.append(f"| {label} | {med(r[0] for r in runs):.2f} | "
                      f"{med(r[0] / r[3] for r in runs):.4f} | {med(r[1] for r in runs):.3f} | "
                      f"{max(r[2] for r in runs):.2g} |")
+    if straightforward:
+        lines += ["", "The straightforward compiled scheme (`global_bound_speed`: one species, free "
+                  "cooling, candidates i, j uniform against the one bound 2 max|v|, no snapshot "
+                  f"moments) and the exact scheme with a snapshot every {SPARSE} collisions per "
+                  "particle, beside the d = 1 baseline:", "",
+                  "| case | M collisions/s | / d = 1 Maxwell | acceptance |", "|---|---:|---:|---:|",
+                  f"| one species, free cooling, global bound | "
+                  f"{med(r[0] for r in straightforward):.2f} | "
+                  f"{med(r[0] / r[2] for r in straightforward):.4f} | "
+                  f"{med(r[1] for r in straightforward):.3f} |"]
+    if sparse:
+        lines += [f"| one species, free cooling, exact, a snapshot every {SPARSE} collisions per "
+                  f"particle | {med(r[0] for r in sparse):.2f} | "
+                  f"{med(r[0] / r[2] for r in sparse):.4f} | {med(r[1] for r in sparse):.3f} |"]
     if bias is not None:
         t_ref, t_err, nu, rows = bias
         lines += ["", f"NTC time-step bias of the steady T (binary, OU bath, N = 1e4, 500 "
