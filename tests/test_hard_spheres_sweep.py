@@ -290,3 +290,26 @@ def test_granmix_sweep_then_plot_of_a_hard_sphere_mixture(tmp_path):
     assert np.isfinite(ds.sim_temperature_ratio.values).all()
     assert json.loads(ds.attrs["base_config"])["collisions"]["kernel"] == "hard_spheres"
     assert math.isfinite(float(ds.theory_temperature_ratio_first_sonine.values[0]))
+
+
+@pytest.mark.integration
+def test_the_example_sweep_measures_what_the_readme_quotes(tmp_path):
+    """examples/sweep_hard_spheres_tempratio.toml as the README runs it: its quoted T1/T2
+    at r = 0.2 and 0.8, each with its error and both approximations."""
+    root = Path(__file__).resolve().parents[1]
+    out = tmp_path / "hs_tempratio.nc"
+    assert main(["sweep", str(root / "examples" / "sweep_hard_spheres_tempratio.toml"),
+                 "--out", str(out), "--quiet"]) == 0
+    import xarray as xr
+
+    dataset = xr.load_dataset(out)
+    readme = " ".join((root / "README.md").read_text(encoding="utf-8").split())
+    for r in (0.2, 0.8):
+        point = dataset.sel(r=r)
+        quoted = (f"{float(point.sim_temperature_ratio):.5f} +- "
+                  f"{float(point.sim_temperature_ratio_error):.5f} at r = {r:g} (first Sonine "
+                  f"{float(point.theory_temperature_ratio_first_sonine):.5f}, Maxwellian "
+                  f"{float(point.theory_temperature_ratio_maxwellian):.5f}")
+        assert quoted in readme, quoted
+    assert np.all(dataset.sim_violations == 0)
+    assert np.all((0.70 < dataset.sim_acceptance_rate) & (dataset.sim_acceptance_rate < 0.73))
