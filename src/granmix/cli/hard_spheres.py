@@ -22,9 +22,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..errors import GranmixError, OutputError, ParameterError
-from .common import (is_partial_run, json_text, resume_command, simulation_flag,
-                     write_finished_run)
+from ..errors import GranmixError, ParameterError
+from .common import json_text, resume_command, simulation_flag, write_finished_run
 
 #: printed, and sent in the JSON, wherever the approximate theory appears
 NO_EXACT_THEORY = ("hard spheres have no exact kinetic theory: every theoretical number "

@@ -69,7 +69,7 @@ from numba import njit
 
 from .intrinsics import fused_multiply_add, prefetch_item, prefetch_row, unlikely
 from .kernels import (BUFFER, add_even_powers, add_to_sums, count_bins, draw_pair,
-                      next_pair, pair_thresholds, pairs_this_step, species_of)
+                      pair_thresholds, pairs_this_step, species_of)
 from .ou import expm1_nonpositive, ou_constants, ou_factors_pair
 from .rng import exponential, normal_pair, uniform
 
