@@ -502,7 +502,8 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
 # --------------------------------------------------------------------------
 #: how the candidates are bounded (recorded in the run file; the module docstring has the scheme)
 BOUND_SCHEME = ("per-particle speed bounds: |g| <= W_i + W_j, W_i the particle's |v_i - u| "
-                "when last brought up to date (times bound_factor; float32, rounded up), plus with a bath a margin of BATH_MARGIN standard deviations of "
+                "when last brought up to date (times bound_factor; float32, rounded up), "
+                "plus with a bath a margin of BATH_MARGIN standard deviations of "
                 "the noise until its next update; candidates i in proportion to W_i, j "
                 "uniform; the bounds recomputed from the velocities at every chunk")
 
