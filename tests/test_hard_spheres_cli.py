@@ -332,7 +332,8 @@ def test_a_signal_saves_the_checkpoint_and_what_was_measured(tmp_path):
 def test_sigint_keeps_the_measurement_and_the_resume_line_finishes_it(tmp_path):
     """The command line as a user runs it: Ctrl-C, then the printed resume command."""
     config = tmp_path / "spheres.toml"
-    config.write_text(MIXTURE + SMALL.replace("t_run = 30", "t_run = 1500")
+    # long enough (some 7 s here) that the signal always arrives while it measures
+    config.write_text(MIXTURE + SMALL.replace("t_run = 30", "t_run = 10000")
                       .replace("n_particles = 600", "n_particles = 4000"))
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
     command = [sys.executable, "-m", "granmix", "simulate", str(config), "--out",
@@ -344,7 +345,7 @@ def test_sigint_keeps_the_measurement_and_the_resume_line_finishes_it(tmp_path):
             break
     import time
 
-    time.sleep(1.0)
+    time.sleep(0.3)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
     assert process.returncode == 128 + signal.SIGINT, err
