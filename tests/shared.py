@@ -19,3 +19,16 @@ noise = 0.005
 [collisions]
 tau_c = 25.0
 """
+
+#: a binary hard-sphere mixture in free cooling (d = 3, m = 1, 4, r = 0.8), as config sections
+HARD_SPHERE_TOML = """\
+[mixture]
+masses = [1.0, 4.0]
+fractions = [0.5, 0.5]
+restitution = 0.8
+diameters = [1.0, 1.0]
+dimension = 3
+[collisions]
+kernel = "hard_spheres"
+density = 1.0
+"""

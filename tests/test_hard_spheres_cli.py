@@ -18,18 +18,9 @@ from granmix.cli import main
 from granmix.simulation.hard_spheres import (BOUND_SCHEME, HardSphereInterrupted, HardSphereRun,
                                              HardSphereSettings, simulate_hard_spheres)
 from granmix.theory import hard_spheres as hs
+from shared import HARD_SPHERE_TOML
 
-MIXTURE = """\
-[mixture]
-masses = [1.0, 4.0]
-fractions = [0.5, 0.5]
-restitution = 0.8
-diameters = [1.0, 1.0]
-dimension = 3
-[collisions]
-kernel = "hard_spheres"
-density = 1.0
-"""
+MIXTURE = HARD_SPHERE_TOML
 
 SMALL = """\
 [simulation]

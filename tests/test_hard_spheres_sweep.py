@@ -21,18 +21,9 @@ from granmix.errors import ConfigError
 from granmix.simulation.hard_spheres import BOUND_SCHEME, HardSphereRun, HardSphereSettings
 from granmix.sweep import parse_sweep, run_sweep
 from granmix.theory import hard_spheres as hs
+from shared import HARD_SPHERE_TOML
 
-BASE = """\
-[mixture]
-masses = [1.0, 4.0]
-fractions = [0.5, 0.5]
-restitution = 0.8
-diameters = [1.0, 1.0]
-dimension = 3
-[collisions]
-kernel = "hard_spheres"
-density = 1.0
-"""
+BASE = HARD_SPHERE_TOML
 
 #: a tiny DSMC: seconds per point (60 particles, 1 + 4 collisions per particle)
 TINY = """\

@@ -22,7 +22,7 @@ import xarray as xr
 from granmix import Model
 from granmix.sweep import load_sweep, parts_directory, run_points, run_sweep
 from granmix.sweep import runner
-from shared import PAPER_TOML
+from shared import HARD_SPHERE_TOML, PAPER_TOML
 
 BASE = PAPER_TOML + """\
 [simulation]
@@ -126,16 +126,7 @@ def test_simulation_sweep_on_two_workers_equals_the_serial_sweep(tmp_path, sched
 @pytest.mark.integration
 def test_hard_sphere_sweep_on_two_workers_equals_the_serial_sweep(tmp_path, scheduler_address):
     path = tmp_path / "spheres.toml"
-    path.write_text(textwrap.dedent("""\
-        [mixture]
-        masses = [1.0, 4.0]
-        fractions = [0.5, 0.5]
-        restitution = 0.8
-        diameters = [1.0, 1.0]
-        dimension = 3
-        [collisions]
-        kernel = "hard_spheres"
-        density = 1.0
+    path.write_text(HARD_SPHERE_TOML + textwrap.dedent("""\
         [simulation]
         n_particles = 60
         t_equilibrate = 1
