@@ -26,6 +26,19 @@ __all__ = ["fused_multiply_add", "power_sums_x4", "prefetch_item", "prefetch_row
            "unlikely"]
 
 
+def _emit_prefetch(context, builder, array_type, array, indices):
+    """Emit ``llvm.prefetch`` of the item of ``array`` at ``indices`` (no bounds check)."""
+    view = context.make_array(array_type)(context, builder, array)
+    pointer = cgutils.get_item_pointer(context, builder, array_type, view, indices,
+                                       wraparound=False, boundscheck=False)
+    byte_pointer = ir.IntType(8).as_pointer()
+    i32 = ir.IntType(32)
+    function_type = ir.FunctionType(ir.VoidType(), [byte_pointer, i32, i32, i32])
+    function = cgutils.get_or_insert_function(builder.module, function_type, "llvm.prefetch.p0")
+    # (address, write, locality 3 = keep, data cache)
+    builder.call(function, [builder.bitcast(pointer, byte_pointer), i32(1), i32(3), i32(1)])
+
+
 @intrinsic
 def prefetch_row(typingctx, array, row):
     """Hint the CPU to fetch ``array[row, 0]`` into cache (no effect on results)."""
@@ -34,21 +47,8 @@ def prefetch_row(typingctx, array, row):
     sig = types.void(array, row)
 
     def codegen(context, builder, signature, args):
-        array_type = signature.args[0]
-        view = context.make_array(array_type)(context, builder, args[0])
         zero = context.get_constant(types.intp, 0)
-        pointer = cgutils.get_item_pointer(
-            context, builder, array_type, view, [args[1], zero],
-            wraparound=False, boundscheck=False,
-        )
-        byte_pointer = ir.IntType(8).as_pointer()
-        i32 = ir.IntType(32)
-        function_type = ir.FunctionType(ir.VoidType(), [byte_pointer, i32, i32, i32])
-        function = cgutils.get_or_insert_function(
-            builder.module, function_type, "llvm.prefetch.p0"
-        )
-        # (address, write, locality 3 = keep, data cache)
-        builder.call(function, [builder.bitcast(pointer, byte_pointer), i32(1), i32(3), i32(1)])
+        _emit_prefetch(context, builder, signature.args[0], args[0], [args[1], zero])
         return context.get_dummy_value()
 
     return sig, codegen
@@ -169,19 +169,7 @@ def prefetch_item(typingctx, array, row, column):
     sig = types.void(array, row, column)
 
     def codegen(context, builder, signature, args):
-        array_type = signature.args[0]
-        view = context.make_array(array_type)(context, builder, args[0])
-        pointer = cgutils.get_item_pointer(
-            context, builder, array_type, view, [args[1], args[2]],
-            wraparound=False, boundscheck=False,
-        )
-        byte_pointer = ir.IntType(8).as_pointer()
-        i32 = ir.IntType(32)
-        function_type = ir.FunctionType(ir.VoidType(), [byte_pointer, i32, i32, i32])
-        function = cgutils.get_or_insert_function(
-            builder.module, function_type, "llvm.prefetch.p0"
-        )
-        builder.call(function, [builder.bitcast(pointer, byte_pointer), i32(1), i32(3), i32(1)])
+        _emit_prefetch(context, builder, signature.args[0], args[0], [args[1], args[2]])
         return context.get_dummy_value()
 
     return sig, codegen
