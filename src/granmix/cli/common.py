@@ -278,6 +278,26 @@ def write_finished_run(ds, out, *, args: argparse.Namespace, save, checkpoint, p
     if is_partial_run(partial):  # an earlier interruption's, now superseded
         partial.unlink(missing_ok=True)
 
+
+def report_finished_run(ds, out, *, args: argparse.Namespace, save, checkpoint, partial,
+                        summary, table) -> int:
+    """The end of a finished ``granmix simulate``: without ``out`` the results are the
+    command's output (as ``granmix theory`` prints its own) and the checkpoint goes;
+    otherwise the run file is written (:func:`write_finished_run`) and the results printed
+    unless ``--quiet``; ``summary(ds)`` for ``--json``, ``table(ds)`` otherwise. Returns 0."""
+    if out is None:
+        if checkpoint is not None:
+            checkpoint.unlink(missing_ok=True)
+        print(json_text(summary(ds)) if args.json else table(ds))
+        return 0
+    write_finished_run(ds, out, args=args, save=save, checkpoint=checkpoint, partial=partial)
+    if args.json:
+        print(json_text(summary(ds)))
+    elif not args.quiet:
+        print(table(ds))
+    return 0
+
+
 def finite_or_none(value: Any) -> Any:
     """``value`` with every NaN or infinity (a result that does not exist) replaced by None."""
     if isinstance(value, float):

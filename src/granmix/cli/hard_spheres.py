@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import GranmixError, ParameterError
-from .common import json_text, resume_command, simulation_flag, write_finished_run
+from .common import json_text, report_finished_run, resume_command, simulation_flag
 
 #: printed, and sent in the JSON, wherever the approximate theory appears
 NO_EXACT_THEORY = ("hard spheres have no exact kinetic theory: every theoretical number "
@@ -467,19 +467,9 @@ def _drive_and_write(args, received, run, out, checkpoint, partial) -> int:
         print(f"granmix: resume with: {resume_command(args, stop.checkpoint)}",
               file=sys.stderr, flush=True)
         return 128 + stop.signal_number
-    ds = result.dataset()
-    if out is None:
-        if checkpoint is not None:
-            checkpoint.unlink(missing_ok=True)
-        print(json_text(run_summary(ds)) if args.json else run_table(ds))
-        return 0
-    write_finished_run(ds, out, args=args, save=run.save, checkpoint=checkpoint,
-                       partial=partial)
-    if args.json:
-        print(json_text(run_summary(ds)))
-    elif not args.quiet:
-        print(run_table(ds))
-    return 0
+    return report_finished_run(result.dataset(), out, args=args, save=run.save,
+                               checkpoint=checkpoint, partial=partial, summary=run_summary,
+                               table=run_table)
 
 
 def is_hard_sphere_checkpoint(path) -> bool:

@@ -16,10 +16,10 @@ from .common import (
     is_partial_run,
     json_text,
     model_from_args,
+    report_finished_run,
     resume_command,
     simulation_flag,
     simulation_overrides,
-    write_finished_run,
 )
 
 HELP_SIMULATE = "Monte Carlo simulation (schemes exact and paper) to a NetCDF file"
@@ -522,18 +522,8 @@ def _drive_and_write(args, received, run_state, out: Path, checkpoint: Path, par
         print(f"granmix: resume with: {resume_command(args, stop.checkpoint)}",
               file=sys.stderr, flush=True)
         return 128 + stop.signal_number
-    if out is None:  # the results are the command's output, as granmix theory prints its own
-        if checkpoint is not None:
-            checkpoint.unlink(missing_ok=True)
-        print(json_text(summary(ds)) if args.json else table(ds))
-        return 0
-    write_finished_run(ds, out, args=args, save=run_state.save, checkpoint=checkpoint,
-                       partial=partial)
-    if args.json:
-        print(json_text(summary(ds)))
-    elif not args.quiet:
-        print(table(ds))
-    return 0
+    return report_finished_run(ds, out, args=args, save=run_state.save, checkpoint=checkpoint,
+                               partial=partial, summary=summary, table=table)
 
 
 def run_show(args: argparse.Namespace) -> int:
