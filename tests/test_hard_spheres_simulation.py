@@ -28,6 +28,11 @@ def within(estimate, exact, k=K_SIGMA):
     assert np.all(np.abs(value - exact) <= k * error), (value, error, exact)
 
 
+def speeds_rounded_up(v):
+    """The kernel's float32 speed bounds of velocities v (about rest), rounded up."""
+    return (np.linalg.norm(v, axis=1) * (1 + 2.0 ** -22)).astype(np.float32)
+
+
 def one(r, d=3, **bath):
     return Model.hard_spheres(masses=[1.0], restitution=r, diameters=[1.3], density=0.4,
                               contact_value=1.5, dimension=d, **bath)
@@ -79,12 +84,15 @@ def test_directions_follow_the_collision_law(d):
 @pytest.mark.parametrize("d", [1, 2, 3])
 def test_elastic_gas_collision_frequency_and_maxwellian(d):
     """Elastic, no bath: energy conserved, Maxwellian, and one particle collides
-    (N-1)/N n chi sigma^{d-1} 2 pi^{(d-1)/2}/Gamma(d/2) sqrt(T/m) times per unit time
-    (d = 3: 4 n chi sigma^2 sqrt(pi T/m)); the result reports nu / (n chi sqrt T)."""
+    (N-1)/N n chi sigma^{d-1} 2 pi^{(d-1)/2}/Gamma(d/2) sqrt(T'/m) times per unit time
+    (d = 3: 4 n chi sigma^2 sqrt(pi T'/m)), T' = N T/(N - 1) the temperature of the
+    relative velocities (T = 2E/(N d) about the fixed centre of mass counts N d degrees
+    of freedom where there are (N - 1) d); the result reports nu / (n chi sqrt T)."""
     n = 2000
     result = simulate_hard_spheres(one(1.0, d), HardSphereSettings(
         n_particles=n, equilibrate=5, run=100, sample_every=1, batches=20, seed=11))
-    exact = (n - 1) / n * 1.3 ** (d - 1) * 2 * math.pi ** ((d - 1) / 2) / math.gamma(d / 2)
+    exact = (math.sqrt((n - 1) / n) * 1.3 ** (d - 1) * 2 * math.pi ** ((d - 1) / 2)
+             / math.gamma(d / 2))
     within(result.collision_frequency, exact)
     if d > 1:  # in d = 1 equal-mass elastic collisions only exchange velocities
         within(result.sonine_a2, 0.0)
@@ -164,7 +172,7 @@ def test_one_species_hcs_against_the_first_sonine_approximation():
     assert 0 < theory_a2 - a2 < 0.003, (a2, error, theory_a2)  # the approximation's error
     within(result.cooling_rate, hcs_cooling_rate(model, 1.0))
     n = LONG["n_particles"]
-    nu = 4 * math.sqrt(math.pi) * (1 - theory_a2 / 16) * (n - 1) / n
+    nu = 4 * math.sqrt(math.pi) * (1 - theory_a2 / 16) * math.sqrt((n - 1) / n)  # as above
     within(result.collision_frequency, nu)
     assert result.violations == 0
 
@@ -234,8 +242,10 @@ def test_bound_violations_leave_no_measurable_bias(monkeypatch):
 def test_elastic_mixture_collision_frequency_per_species_pair_class():
     """Elastic binary mixture, unequal masses and diameters, no bath: equilibrium at T = 1,
     so the mean collision frequency per particle is exactly
-    sum_a (N_a/N) sum_b (N_b - delta_ab)/N_b nu_ab(T = 1) (a system of N counts N_b - 1 like
-    partners); reported as nu / (n chi sqrt T)."""
+    sum_a (N_a/N) sum_b (N_b - delta_ab)/N_b nu_ab(T') (a system of N counts N_b - 1 like
+    partners), T' = N/(N - 1) (about the fixed centre of mass the relative velocities have
+    the variances T'(1/m_a + 1/m_b) of the ensemble whose 2E/(N d) is T = 1); reported as
+    nu / (n chi sqrt T)."""
     model = Model.hard_spheres(masses=[1.0, 3.0], fractions=[0.3, 0.7], restitution=1.0,
                                diameters=[1.0, 1.5], density=0.5, contact_value=1.2)
     n = 2000
@@ -243,7 +253,7 @@ def test_elastic_mixture_collision_frequency_per_species_pair_class():
         n_particles=n, equilibrate=5, run=100, sample_every=1, batches=20, seed=12))
     counts = np.array([600, 1400])
     nu = collision_frequencies(model, [1.0, 1.0]) * (counts[None, :] - np.eye(2)) / counts[None, :]
-    exact = float(np.dot(counts / n, nu.sum(axis=1))) / (0.5 * 1.2)
+    exact = float(np.dot(counts / n, nu.sum(axis=1))) / (0.5 * 1.2) * math.sqrt(n / (n - 1))
     within(result.collision_frequency, exact)
 
 
@@ -289,9 +299,10 @@ def test_the_kernel_conserves_momentum_and_books_the_exact_energy_loss():
     counters = np.zeros(3, dtype=np.int64)
     zeros = np.zeros(2)
     state = packed_state(v, np.zeros(50))
-    done = run_events(state, bounds, partner_w, loss, np.full((2, 2), 0.01),
+    w = speeds_rounded_up(v)
+    done = run_events(state, w, bounds, partner_w, loss, np.full((2, 2), 0.01),
                       zeros, zeros, zeros, False, np.zeros(3), bound_speed,
-                      seed_states(9, 1)[0], np.zeros(1), counters, cooling, np.inf, 300)
+                      seed_states(9, 2), np.zeros(1), counters, cooling, np.inf, 300)
     v = state[:, :3]
     assert done == 300 == counters[1] and counters[2] == 0  # 12 per particle: no refresh needed
     assert np.allclose(particle_mass @ v, momentum, atol=1e-12)
@@ -327,3 +338,63 @@ def test_same_seed_same_numbers():
     first, second = (simulate_hard_spheres(model, settings) for _ in range(2))
     assert np.array_equal(first.temperatures, second.temperatures)
     assert (first.candidates, first.collisions) == (second.candidates, second.collisions)
+
+
+@pytest.mark.parametrize("d, species, bath", [(3, 2, "ou"), (2, 2, "none"), (1, 1, "white"),
+                                              (3, 1, "none")])
+def test_choosing_the_next_candidate_ahead_changes_no_number(d, species, bath):
+    """The kernel chooses each candidate while the one before is done and, when that
+    one's new bounds would have changed the choice, chooses it again: the numbers are
+    bit for bit those of choosing after. In a few particles the choices meet the
+    changed bounds often, so every way of choosing again is exercised; the runs end
+    both at a collision count and at a time."""
+    from granmix.simulation.hard_spheres import packed_state, run_events
+
+    n = 12 if species == 2 else 7
+    bounds = np.array([0, 5, 12] if species == 2 else [0, n], dtype=np.int64)
+    masses = np.array([1.0, 3.0][:species])
+    r = np.array([[0.7, 0.5], [0.5, 0.9]])[:species, :species]
+    ma, mb = masses[:, None], masses[None, :]
+    partner_w = (1 + r) * mb / (ma + mb)
+    loss = (1 - r * r) * ma * mb / (ma + mb) / 2
+    friction = np.full(species, 0.7 if bath == "ou" else 0.0)
+    noise = np.full(species, 0.0 if bath == "none" else 0.4) / masses
+    stat_var = noise / friction if bath == "ou" else np.zeros(species)
+    particle_mass = np.repeat(masses, np.diff(bounds))
+    v = np.random.default_rng(d).normal(size=(n, d))
+    v -= particle_mass @ v / particle_mass.sum()  # the frame (rest) is the centre of mass
+    outcomes = []
+    for lookahead in (True, False):
+        state = packed_state(v, np.zeros(n))
+        w = speeds_rounded_up(v)
+        rng = seed_states(3, 2)
+        clock, counters = np.zeros(1), np.zeros(3, dtype=np.int64)
+        cooling = np.array([0.5 * float(particle_mass @ np.sum(v * v, axis=1)), 0, 0, 0])
+        bound_speed = np.zeros(species)
+        for t_end, count in ((np.inf, 400), (clock[0] + 5.0, 10 ** 9), (np.inf, 333)):
+            run_events(state, w, bounds, partner_w, loss, np.full((species, species), 0.2),
+                       friction, stat_var, noise, bath == "ou", np.zeros(d), bound_speed, rng,
+                       clock, counters, cooling, t_end if np.isinf(t_end) else clock[0] + 5.0,
+                       count, 1.0, 6.0, lookahead)
+        outcomes.append((state.copy(), w.copy(), rng.copy(), clock.copy(), counters.copy(),
+                         cooling.copy(), bound_speed.copy()))
+    assert outcomes[0][4][1] > 700  # collisions done
+    for ahead, after in zip(*outcomes):
+        np.testing.assert_array_equal(ahead, after)
+
+
+def test_a_long_free_cooling_run_keeps_its_centre_of_mass_at_rest():
+    """Every chunk rescales the velocities about the frame, so a frame off the centre of
+    mass (which the collisions keep only to rounding) would see the offset multiplied
+    at every chunk: some 1e10 times in these 800 chunks of 10 particles at r = 0.8. The frame follows the centre of mass, which stays at rest, and the
+    cooling rate stays that of a cooling state (10 particles cool about 3 % faster
+    than the N -> infinity theory: N = 10 has its own state)."""
+    from granmix.simulation.hard_spheres import HardSphereRun
+
+    model = unit(0.8)
+    run = HardSphereRun(model, HardSphereSettings(n_particles=10, equilibrate=800, run=40,
+                                                  sample_every=1, batches=4, seed=4))
+    result = run.drive()
+    centre = run.st.particle_mass @ run.v / run.st.particle_mass.sum()
+    assert np.linalg.norm(centre) < 1e-12, centre
+    assert 0.8 < result.cooling_rate[0] / hcs_cooling_rate(model, 1.0) < 1.25

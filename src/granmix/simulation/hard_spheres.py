@@ -18,6 +18,8 @@ and its sum splits into one term per end of the pair,
 so a candidate costs O(1) (the per-particle form of the speed classes of
 efficient DSMC, without classes)::
 
+    (the candidate's gap, species pair, i and j from the choice stream, the rest
+    from the events' stream)
     t += Exp(1) / R
     (a, b) with probability c_ab S_a (N_b - delta_ab) / R
     i in a with probability W_i / S_a (uniform i, kept with probability W_i / max W;
@@ -43,7 +45,14 @@ always holds; with a bath a violation (possible only through the noise between
 a particle's updates, which the margin makes rare) under-weights that one
 candidate, and is counted and reported per collision
 (:attr:`HardSphereResult.violation_rate`). The bounds are recomputed from the
-velocities at every call of :func:`run_events` (every chunk).
+velocities at every chunk's end, in the same pass as the snapshot and the
+rescaling (:func:`_end_of_chunk`).
+
+Choosing a candidate draws from its own random stream, so that the next one can
+be chosen, and its particles' rows fetched from memory, while the current one is
+done; a choice that the current candidate's new bounds would have changed is
+made again (:func:`run_events`, Notes): the numbers are those of choosing one
+candidate after the other.
 
 Free cooling runs in scaled form: every chunk the velocities are multiplied by
 :math:`\\lambda = \\sqrt{T_{ref}/T}` (the hard-sphere dynamics is invariant
@@ -83,7 +92,7 @@ _INV_2_52 = 2.0 ** -52
 
 __all__ = ["BOUND_SCHEME", "HardSphereInterrupted", "HardSphereResult", "HardSphereRun",
            "HardSphereSettings", "draw_directions", "draw_in_proportion", "packed_state",
-           "run_events", "simulate_hard_spheres", "snapshot_histograms"]
+           "run_events", "simulate_hard_spheres"]
 
 
 # --------------------------------------------------------------------------
@@ -247,15 +256,17 @@ def _speed(state, i, d, frame):
 
 
 @njit(inline="always")
-def _pick_in_proportion(w, lo, n, largest, s0, s1, s2, s3):
-    """An index k in [0, n) with probability ``w[lo + k] / sum(w[lo:lo + n])``, by
-    rejection: k uniform, kept with probability ``w[lo + k] / largest`` (``largest`` at
-    least every weight). One 64-bit output a try: k from its high word (Lemire's
-    multiply and reject, n < 2^32), the uniform from its low word, so the
-    probabilities are exact to 2^-32.
+def _pick_in_proportion(w, lo, n, lift, largest, watch_1, watch_2, s0, s1, s2, s3):
+    """An index k in [0, n) with probability ``(w[lo + k] + lift) / sum(w[lo:lo + n] + lift)``,
+    by rejection: k uniform, kept with probability ``(w[lo + k] + lift) / largest``
+    (``largest`` at least every weight). One 64-bit output a try: k from its high word
+    (Lemire's multiply and reject, n < 2^32), the uniform from its low word, so the
+    probabilities are exact to 2^-32. Also returns whether a try proposed ``watch_1`` or
+    ``watch_2`` (whose weights may be about to change).
     """
     low_word = uint64(4294967295)
     top = largest * 2.0 ** -32
+    touched = False
     while True:
         x, s0, s1, s2, s3 = next_u64(s0, s1, s2, s3)
         m = (x >> uint64(32)) * uint64(n)
@@ -263,8 +274,9 @@ def _pick_in_proportion(w, lo, n, largest, s0, s1, s2, s3):
         if low < uint64(n) and low < (uint64(4294967296) - uint64(n)) % uint64(n):
             continue  # Lemire's rejection (one draw in 2^32 / n)
         k = int64(m >> uint64(32))
-        if float(x & low_word) * top < w[lo + k]:
-            return k, s0, s1, s2, s3
+        touched = touched or k == watch_1 or k == watch_2
+        if float(x & low_word) * top < w[lo + k] + lift:
+            return k, touched, s0, s1, s2, s3
 
 
 @njit(cache=True)
@@ -275,23 +287,64 @@ def draw_in_proportion(w, count, rng):
     largest = w.max()
     out = np.empty(count, dtype=np.int64)
     for k in range(count):
-        out[k], s0, s1, s2, s3 = _pick_in_proportion(w, 0, w.shape[0], largest,
-                                                     s0, s1, s2, s3)
+        out[k], _, s0, s1, s2, s3 = _pick_in_proportion(w, 0, w.shape[0], 0.0, largest, -1, -1,
+                                                        s0, s1, s2, s3)
     rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
     return out
 
 
+@njit(inline="always")
+def _species_pair(target, cumulative, n_species):
+    """The ordered species pair (a, b) whose cumulative weight first reaches ``target``."""
+    k = 0
+    while k < n_species * n_species - 1 and cumulative[k] < target:
+        k += 1
+    return k // n_species, k % n_species
+
+
+@njit(inline="always")
+def _choose_candidate(w, lift, bounds, cumulative, n_species, total, bound_max, watch_1,
+                      watch_2, s0, s1, s2, s3):
+    """One candidate from the choice stream: its exponential gap (in units of 1 / R), the
+    uniform that chose its species pair, the pair (a, b), particles i and j, and whether
+    choosing i proposed ``watch_1`` or ``watch_2``."""
+    gap, s0, s1, s2, s3 = exponential(s0, s1, s2, s3)
+    a = 0
+    b = 0
+    u = 0.0
+    if n_species > 1:
+        u, s0, s1, s2, s3 = uniform(s0, s1, s2, s3)
+        a, b = _species_pair(u * total, cumulative, n_species)
+    # i in a with probability W_i / S_a: i uniform (Lemire, the high word) kept with
+    # probability W_i / max W (the low word)
+    lo = bounds[a]
+    na = bounds[a + 1] - lo
+    ia, touched, s0, s1, s2, s3 = _pick_in_proportion(w, lo, na, lift[a],
+                                                      bound_max[a] + lift[a], watch_1 - lo,
+                                                      watch_2 - lo, s0, s1, s2, s3)
+    # j uniform among the others of b
+    if a == b:
+        jb, s0, s1, s2, s3 = _below(na - 1, s0, s1, s2, s3)
+        if jb >= ia:
+            jb += 1
+        j = lo + jb
+    else:
+        jb, s0, s1, s2, s3 = _below(bounds[b + 1] - bounds[b], s0, s1, s2, s3)
+        j = bounds[b] + jb
+    return gap, u, a, b, lo + ia, j, touched, s0, s1, s2, s3
+
+
 @njit(cache=True, nogil=True)
-def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
+def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, friction,
                stat_var, noise, has_friction, frame, bound_speed, rng, clock, counters, cooling,
-               t_end, max_collisions, bound_factor=1.0, margin=BATH_MARGIN):
+               t_end, max_collisions, bound_factor=1.0, margin=BATH_MARGIN, lookahead=True):
     """Candidate events until the clock passes ``t_end`` or ``max_collisions`` are accepted.
 
     The majorant (see the module docstring): particle i carries a bound
-    :math:`W_i` on :math:`|\\mathbf v_i - \\mathbf u|`, set to ``bound_factor`` times its
-    speed about the frame at entry and to its speed whenever it is brought up
-    to date (plus the bath's margin, :func:`_bath_margins`); the pair's
-    candidate rate is :math:`c_{ab}(W_i + W_j) \\ge c_{ab}|\\mathbf g|`.
+    :math:`W_i = w_i + \\delta_a` on :math:`|\\mathbf v_i - \\mathbf u|`, ``w_i`` its speed
+    about the frame when it was last brought up to date and :math:`\\delta_a` the bath's
+    margin (:func:`_bath_margins`, zero without a bath); the pair's candidate rate is
+    :math:`c_{ab}(W_i + W_j) \\ge c_{ab}|\\mathbf g|`.
 
     Parameters
     ----------
@@ -299,6 +352,9 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
         One row per particle, sorted by species: the velocity in columns 0 .. d - 1
         and in column 3 the time it refers to (lazy bath); one 32-byte row, so that a
         candidate reads one cache line per particle.
+    w : float32 (N,)
+        The speeds :math:`|\\mathbf v_i - \\mathbf u|`, rounded up (:func:`_bound32`; set
+        by the chunk-end pass, :func:`_end_of_chunk`, and kept up to date here).
     partner_w, loss_coefficient : float64 (S, S)
         :math:`(1 + r_{ab}) m_b / (m_a + m_b)` (:attr:`Model.partner_weight`) and
         :math:`(1 - r_{ab}^2)\\mu_{ab}/2`.
@@ -308,6 +364,10 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
         The frame velocity u (any fixed vector; the centre of mass keeps the bounds tight).
     bound_speed : float64 (S,)
         Set to the largest :math:`W_i` of each species (an output).
+    rng : uint64 (2, 4)
+        Two xoshiro256++ states: row 0 for the events (the bath's normals, the
+        acceptance, the direction), row 1 for the choice of the candidates (their
+        gaps, species pairs and particles), updated.
     clock : float64[1]
         The time (updated: the time of the first candidate not done).
     counters : int64[3]
@@ -322,6 +382,9 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
         fraction of each species' largest speed, forcing violations (for tests).
     margin : float
         The bath's margin in standard deviations of the growth between updates.
+    lookahead : bool
+        Choose each candidate while the one before is done (True), or after it
+        (False); the same numbers either way (see Notes).
 
     Notes
     -----
@@ -330,37 +393,45 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
     the core's cache where the rows do not. One 64-bit output gives a try both its
     index (Lemire's method on the high word) and its uniform (the low word, so the
     selection probabilities are exact to :math:`2^{-32}`).
+
+    The rows of a candidate are far apart in memory, and waiting for them costs
+    more than the arithmetic. So the next candidate is chosen (from its own
+    stream) before the current one is done, and its rows are fetched meanwhile.
+    The choice must be the one made after the current candidate's bounds change;
+    it is, unless choosing i proposed one of the two particles whose bounds
+    changed, the species' largest bound grew, or (mixtures) the species pair
+    moved across the changed weights. Then the choice stream is set back and the
+    candidate chosen again, so that ``lookahead`` changes the speed and never a
+    number (a test compares both ways bit for bit).
     """
-    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
+    s0, s1, s2, s3 = rng[0, 0], rng[0, 1], rng[0, 2], rng[0, 3]
+    q0, q1, q2, q3 = rng[1, 0], rng[1, 1], rng[1, 2], rng[1, 3]
     n = state.shape[0]
     d = frame.shape[0]
     n_species = bounds.shape[0] - 1
     is_cooling = noise.max() == 0.0
-    # the particles' bounds W_i, their sums S_a and maxima per species
-    w = np.empty(n, dtype=np.float32)
+    # bound_factor: the bounds capped at that fraction of the species' largest (tests)
+    if bound_factor != 1.0:
+        for a in range(n_species):
+            cap = 0.0
+            for i in range(bounds[a], bounds[a + 1]):
+                cap = max(cap, float(w[i]))
+            cap *= bound_factor
+            for i in range(bounds[a], bounds[a + 1]):
+                w[i] = np.float32(min(max(bound_factor, 1.0) * float(w[i]), cap))
+    # the bounds' sums S_a (with the margins) and maxima per species
     bound_sum = np.zeros(n_species)
     bound_max = np.zeros(n_species)
     delta = np.zeros(n_species)
-    speeds = np.empty(n)
     for a in range(n_species):
         for i in range(bounds[a], bounds[a + 1]):
-            speeds[i] = _speed(state, i, d, frame)
-            bound_max[a] = max(bound_max[a], speeds[i])
-        # bound_factor < 1: capped at that fraction of the species' largest speed
-        cap = bound_factor * bound_max[a]
-        for i in range(bounds[a], bounds[a + 1]):
-            speeds[i] = min(max(bound_factor, 1.0) * speeds[i], cap)
-            bound_sum[a] += speeds[i]
+            bound_sum[a] += w[i]
+            bound_max[a] = max(bound_max[a], float(w[i]))
     if not is_cooling:
         _bath_margins(bound_sum, bounds, rate_const, friction, stat_var, noise, has_friction,
                       margin, delta)
     for a in range(n_species):
-        bound_sum[a] = 0.0
-        bound_max[a] = 0.0
-        for i in range(bounds[a], bounds[a + 1]):
-            w[i] = _bound32(speeds[i] + delta[a])
-            bound_sum[a] += w[i]
-            bound_max[a] = max(bound_max[a], w[i])
+        bound_sum[a] += (bounds[a + 1] - bounds[a]) * delta[a]
     cumulative = np.empty(n_species * n_species)
     total = _total_rate(rate_const, bound_sum, bounds, n_species, cumulative)
     g = np.empty(d)
@@ -373,8 +444,10 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
     temperature_per_energy = 2.0 / (n * d)
     sqrt_t = math.sqrt(temperature_per_energy * energy) if is_cooling and energy > 0.0 else 0.0
     loss_sum, root_time, plain_time = 0.0, 0.0, 0.0
+    gap, u_pair, a, b, i, j, touched, q0, q1, q2, q3 = _choose_candidate(
+        w, delta, bounds, cumulative, n_species, total, bound_max, -1, -1, q0, q1, q2, q3)
+    p0, p1, p2, p3 = q0, q1, q2, q3  # the choice stream before the next candidate's choice
     while accepted < max_collisions:
-        gap, s0, s1, s2, s3 = exponential(s0, s1, s2, s3)
         dt = gap / total
         if t + dt >= t_end:
             if is_cooling:
@@ -387,36 +460,17 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
             plain_time += dt
         t += dt
         candidates += 1
-        # the term: ordered species (a, b), weight c_ab S_a (N_b - delta_ab)
-        a = 0
-        b = 0
-        if n_species > 1:
-            u, s0, s1, s2, s3 = uniform(s0, s1, s2, s3)
-            target = u * total
-            k = 0
-            while k < n_species * n_species - 1 and cumulative[k] < target:
-                k += 1
-            a = k // n_species
-            b = k % n_species
-        # i in a with probability W_i / S_a: i uniform (Lemire, the high word) kept with
-        # probability W_i / max W (the low word)
-        lo = bounds[a]
-        na = bounds[a + 1] - lo
-        ia, s0, s1, s2, s3 = _pick_in_proportion(w, lo, na, bound_max[a], s0, s1, s2, s3)
-        i = lo + ia
-        prefetch_row(state, i)
-        # j uniform among the others of b
-        if a == b:
-            jb, s0, s1, s2, s3 = _below(na - 1, s0, s1, s2, s3)
-            if jb >= ia:
-                jb += 1
-            j = lo + jb
-        else:
-            jb, s0, s1, s2, s3 = _below(bounds[b + 1] - bounds[b], s0, s1, s2, s3)
-            j = bounds[b] + jb
+        if lookahead:  # the next candidate now, from the bounds before this one (Notes)
+            p0, p1, p2, p3 = q0, q1, q2, q3
+            gap_n, u_n, a_n, b_n, i_n, j_n, touched, q0, q1, q2, q3 = _choose_candidate(
+                w, delta, bounds, cumulative, n_species, total, bound_max, i, j,
+                q0, q1, q2, q3)
+            largest_n = bound_max[a_n]
+            prefetch_row(state, i_n)
+            prefetch_row(state, j_n)
         wi_old = float(w[i])
         wj_old = float(w[j])
-        bound = wi_old + wj_old
+        bound = wi_old + wj_old + delta[a] + delta[b]
         if not is_cooling:  # both through the bath: pair c of normals for component c
             em_i, width_i = _bath_step(t - state[i, 3], friction[a], stat_var[a], noise[a],
                                        has_friction)
@@ -471,9 +525,10 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
                 loss_sum += loss / (energy * sqrt_t)
                 energy -= loss
                 sqrt_t = math.sqrt(temperature_per_energy * energy)
-        if hit or violated or not is_cooling:  # i, j changed (or were under-bounded)
-            wi = _bound32(_speed(state, i, d, frame) + delta[a])
-            wj = _bound32(_speed(state, j, d, frame) + delta[b])
+        changed = hit or violated or not is_cooling  # i, j changed (or were under-bounded)
+        if changed:
+            wi = _bound32(_speed(state, i, d, frame))
+            wj = _bound32(_speed(state, j, d, frame))
             bound_sum[a] += float(wi) - wi_old
             bound_sum[b] += float(wj) - wj_old
             w[i] = wi
@@ -484,7 +539,24 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
                 total = rate_const[0, 0] * bound_sum[0] * (n - 1)
             else:
                 total = _total_rate(rate_const, bound_sum, bounds, n_species, cumulative)
-    rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+        if lookahead:
+            if changed and (touched or bound_max[a_n] != largest_n or (
+                    n_species > 1
+                    and _species_pair(u_n * total, cumulative, n_species) != (a_n, b_n))):
+                q0, q1, q2, q3 = p0, p1, p2, p3  # chosen again, after this candidate
+                gap_n, u_n, a_n, b_n, i_n, j_n, touched, q0, q1, q2, q3 = _choose_candidate(
+                    w, delta, bounds, cumulative, n_species, total, bound_max, -1, -1,
+                    q0, q1, q2, q3)
+            gap, u_pair, a, b, i, j = gap_n, u_n, a_n, b_n, i_n, j_n
+        elif accepted < max_collisions:
+            p0, p1, p2, p3 = q0, q1, q2, q3
+            gap, u_pair, a, b, i, j, touched, q0, q1, q2, q3 = _choose_candidate(
+                w, delta, bounds, cumulative, n_species, total, bound_max, -1, -1,
+                q0, q1, q2, q3)
+    if lookahead and accepted >= max_collisions:
+        q0, q1, q2, q3 = p0, p1, p2, p3  # the next candidate was chosen but is not done
+    rng[0, 0], rng[0, 1], rng[0, 2], rng[0, 3] = s0, s1, s2, s3
+    rng[1, 0], rng[1, 1], rng[1, 2], rng[1, 3] = q0, q1, q2, q3
     clock[0] = t
     counters[0] += candidates
     counters[1] += accepted
@@ -493,7 +565,8 @@ def run_events(state, bounds, partner_w, loss_coefficient, rate_const, friction,
     cooling[1] += loss_sum
     cooling[2] += root_time
     cooling[3] += plain_time
-    bound_speed[:] = bound_max
+    for a in range(n_species):
+        bound_speed[a] = bound_max[a] + delta[a]
     return accepted
 
 
@@ -505,7 +578,8 @@ BOUND_SCHEME = ("per-particle speed bounds: |g| <= W_i + W_j, W_i the particle's
                 "when last brought up to date (times bound_factor; float32, rounded up), "
                 "plus with a bath a margin of BATH_MARGIN standard deviations of "
                 "the noise until its next update; candidates i in proportion to W_i, j "
-                "uniform; the bounds recomputed from the velocities at every chunk")
+                "uniform, chosen from their own random stream (one candidate ahead); the "
+                "bounds recomputed from the velocities at every chunk")
 
 
 @dataclass(frozen=True)
@@ -535,7 +609,7 @@ class HardSphereSettings:
         The snapshots' histograms of every component of :math:`\\mathbf c` on
         [-c_max, c_max] and of :math:`|\\mathbf c|` on [0, c_max] (d > 1), in this many bins,
         :math:`\\mathbf c = (\\mathbf v - \\mathbf u)/c_a`, :math:`c_a = \\sqrt{2T_a/m_a}` of the
-        first measured snapshot (:func:`snapshot_histograms`).
+        first measured snapshot (:func:`_end_of_chunk`).
     moments_order : int
         Highest even moment 2K measured from the snapshots,
         :math:`\\langle|\\mathbf v|^2\\rangle .. \\langle|\\mathbf v|^{2K}\\rangle`
@@ -718,7 +792,7 @@ class HardSphereRun:
     """
 
     #: the arrays of a checkpoint
-    ARRAYS = ("v", "tlast", "clock", "counters", "cooling", "frame", "bound_speed", "rng",
+    ARRAYS = ("v", "tlast", "w", "clock", "counters", "cooling", "frame", "bound_speed", "rng",
               "sums", "rates", "hist_c", "hist_speed", "c_scale")
     #: the scalars of a checkpoint (its ``meta``, with the model and the settings)
     SCALARS = ("phase", "done_eq", "snapshots_done", "t_eq0", "nu", "dt_chunk", "scale",
@@ -750,13 +824,15 @@ class HardSphereRun:
         # collisions, int sqrt(T) dt (driven: the time), and in free cooling the sum of
         # loss / (E sqrt T) and the time
         self.rates = np.zeros((self.n_snapshots, 1, 4))
-        # the snapshots' histograms of c and |c| (snapshot_histograms)
+        # the snapshots' histograms of c and |c| (counted by _end_of_chunk)
         self.hist_c = np.zeros((len(st.masses), settings.histogram_bins), dtype=np.int64)
         self.hist_speed = np.zeros_like(self.hist_c)
         self.c_scale = np.zeros(len(st.masses))
         if not fresh:
             return
-        self.rng = seed_states(settings.seed, 1)[0]
+        # two streams: the events' (the SeedSequence's child 0) and the candidates' choice
+        # (child 2); child 1 draws the start
+        self.rng = seed_states(settings.seed, 3)[[0, 2]]
         # the start: Maxwellians (numpy's generator from the same seed, then xoshiro for events)
         start = np.random.default_rng(np.random.SeedSequence(settings.seed).spawn(2)[1])
         v = start.normal(size=(n, d)) * np.sqrt(settings.initial_temperature
@@ -768,7 +844,12 @@ class HardSphereRun:
         self.cooling = np.zeros(4)
         self.frame = np.zeros(d)
         self.bound_speed = np.zeros(len(st.masses))
-        self._refresh()
+        self.w = np.empty(n, dtype=np.float32)
+        # the centre of mass (every particle is at the clock), the energy, the bounds
+        _synchronise(self.state, d, st.bounds, st.friction, st.stat_var, st.noise,
+                     st.has_friction, self.clock[0], self.rng[0], st.particle_mass, self.frame)
+        self.cooling[0] = _energy(self.state, st.particle_mass, self.frame)
+        self._end_chunk(measure=False)
         self.t_eq0 = float(self.clock[0])
 
     # ---- the steps -----------------------------------------------------------
@@ -784,31 +865,50 @@ class HardSphereRun:
         return self.state[:, 3]
 
     # ---- the steps -----------------------------------------------------------
-    def _refresh(self, synchronised: bool = False, energy: float | None = None) -> None:
-        """Frame, rescaling and bounds at a chunk's end; ``synchronised``: every particle
-        is at the clock and ``frame`` is the centre of mass (a snapshot just did that),
-        ``energy`` the kinetic energy about it when known."""
-        st = self.st
-        if not synchronised:
-            # every particle to the clock (the kernel's bath step), and the centre of mass
+    def _end_chunk(self, measure: bool) -> None:
+        """A chunk's end: with a bath every particle to the clock and the frame to the
+        centre of mass; then one pass (:func:`_end_of_chunk`) takes the snapshot
+        (``measure``), rescales a cooling gas to the reference temperature and sets
+        the bounds.
+
+        In free cooling the kernel keeps the kinetic energy exactly, so the snapshot's
+        temperature is known before the pass, and the collisions conserve the centre of
+        mass, so the frame is the one the pass before measured.
+        """
+        st, k = self.st, self.snapshots_done
+        if not st.cooling:
             _synchronise(self.state, st.d, st.bounds, st.friction, st.stat_var, st.noise,
-                         st.has_friction, self.clock[0], self.rng, st.particle_mass,
+                         st.has_friction, self.clock[0], self.rng[0], st.particle_mass,
                          self.frame)
-        factor = 1.0
+        factor = inverse_temperature = temperature = 1.0
         if st.cooling:
-            if energy is None:
-                energy = _energy(self.state, st.particle_mass, self.frame)
-            factor = math.sqrt(self.settings.initial_temperature * st.n * st.d / (2 * energy))
+            temperature = 2 * self.cooling[0] / (st.n * st.d)
+            factor = math.sqrt(self.settings.initial_temperature / temperature)
+            inverse_temperature = 1.0 / temperature
             self.scale *= factor
-        energy = _rescale(self.state, st.bounds, st.particle_mass, self.frame, factor,
-                          self.settings.bound_factor, self.bound_speed)
+        # about the centre of mass where it moves freely (white noise random-walks it; free
+        # cooling conserves it), about rest where the friction holds it (as the Maxwell driver)
+        u = np.zeros(st.d) if st.has_friction else self.frame
+        c_inv = self.c_scale
+        centre = np.empty(st.d)
+        if measure:
+            if k == 0:  # the first measured snapshot sets the histograms' scale
+                self.c_scale[:] = _histogram_scale(self.v, u, temperature, st.bounds)
+            c_inv = 1.0 / (math.sqrt(temperature) * self.c_scale)
+        energy = _end_of_chunk(self.state, st.bounds, st.particle_mass, self.frame, u, factor,
+                               inverse_temperature, measure, self.sums[k if measure else 0],
+                               c_inv, float(self.settings.histogram_c_max), self.hist_c,
+                               self.hist_speed, self.w, centre)
         if st.cooling:
             self.cooling[0] = energy
+            # the frame follows the centre of mass: kept only to rounding by the collisions,
+            # and each rescaling about a frame off it would multiply the offset
+            self.frame[:] = centre
 
     def _events(self, t_end, max_collisions) -> int:
         st = self.st
         t0 = self.clock[0]
-        done = run_events(self.state, st.bounds, st.partner_w, st.loss_coefficient,
+        done = run_events(self.state, self.w, st.bounds, st.partner_w, st.loss_coefficient,
                           st.rate_const, st.friction, st.stat_var, st.noise,
                           st.has_friction, self.frame, self.bound_speed, self.rng, self.clock,
                           self.counters, self.cooling, t_end, max_collisions,
@@ -819,7 +919,7 @@ class HardSphereRun:
 
     def _equilibrate_chunk(self) -> None:
         self.done_eq += self._events(np.inf, min(self.per_chunk, self.target_eq - self.done_eq))
-        self._refresh()
+        self._end_chunk(measure=False)
         if self.done_eq >= self.target_eq:
             n = self.st.n
             # in free cooling: at the reference temperature, rescaled
@@ -829,24 +929,15 @@ class HardSphereRun:
             self.phase = "measure"
 
     def _measure_chunk(self) -> None:
-        st, k, d, n = self.st, self.snapshots_done, self.st.d, self.st.n
+        st, k = self.st, self.snapshots_done
         counters, cooling = self.counters, self.cooling
         before = counters[1]
         c1, c2, c3 = cooling[1], cooling[2], cooling[3]
         self._events(self.clock[0] + self.dt_chunk, np.iinfo(np.int64).max)
-        collided = counters[1] - before
-        _synchronise(self.state, d, st.bounds, st.friction, st.stat_var, st.noise,
-                     st.has_friction, self.clock[0], self.rng, st.particle_mass, self.frame)
-        # about the centre of mass where it moves freely (white noise random-walks it; free
-        # cooling conserves it), about rest where the friction holds it (as the Maxwell driver)
-        u = np.zeros(d) if st.has_friction else self.frame
-        # free cooling: scaled velocities, by the snapshot's global temperature
-        energy = _power_sums(self.state, st.bounds, st.particle_mass, u, st.cooling,
-                             self.sums[k])
-        snapshot_histograms(self, self.state, u, 2 * energy / (n * d) if st.cooling else 1.0)
-        self.rates[k, 0] = (collided, (cooling[2] - c2) if st.cooling else self.dt_chunk,
+        self.rates[k, 0] = (counters[1] - before,
+                            (cooling[2] - c2) if st.cooling else self.dt_chunk,
                             cooling[1] - c1, cooling[3] - c3)
-        self._refresh(synchronised=True, energy=None if st.has_friction else energy)
+        self._end_chunk(measure=True)
         self.snapshots_done = k + 1
         if self.snapshots_done == self.n_snapshots:
             self.phase = "done"
@@ -923,7 +1014,7 @@ class HardSphereRun:
                                                  checkpoint_every=settings.checkpoint_every)
         run = cls(model if model is not None else saved_model, saved_settings, fresh=False)
         n, d = run.st.n, run.st.d
-        shapes = {"v": (n, d), "tlast": (n,)}
+        shapes = {"v": (n, d), "tlast": (n,), "w": (n,), "rng": (2, 4)}
         try:
             for name in cls.ARRAYS:
                 expected = shapes.get(name, getattr(getattr(run, name, None), "shape", None))
@@ -931,7 +1022,7 @@ class HardSphereRun:
                 if expected is not None and value.shape != expected:
                     raise CheckpointError(f"{path}: the array {name} has shape {value.shape}, "
                                           f"expected {expected}")
-                if name not in shapes:
+                if name not in ("v", "tlast"):
                     setattr(run, name, np.array(value))
             run.state = packed_state(arrays["v"], arrays["tlast"])
             for name in cls.SCALARS:
@@ -1150,95 +1241,77 @@ def _energy(state, particle_mass, frame):
 
 
 @njit(cache=True, nogil=True)
-def _rescale(state, bounds, particle_mass, frame, factor, bound_factor, largest):
-    """Scale the velocities about the frame by ``factor`` (1: leave them); ``largest[a]`` =
-    ``bound_factor`` times species a's largest :math:`|\\mathbf v_i - \\mathbf u|` after.
-    Returns the kinetic energy about the frame after."""
+def _end_of_chunk(state, bounds, particle_mass, frame, u, factor, inverse_temperature,
+                  measure, sums, c_inv, c_max, hist_c, hist_speed, w, centre):
+    """One pass over the particles at a chunk's end (all at the same time).
+
+    When ``measure``: ``sums[a, k - 1]`` = :math:`\\sum_{i \\in a} (x_i/T)^k`,
+    :math:`x_i = |\\mathbf v_i - \\mathbf u|^2`, ``1/T = inverse_temperature``, and the
+    histograms of every component of :math:`\\mathbf c = (\\mathbf v - \\mathbf u)\\,c^{-1}_a`
+    on [-c_max, c_max] and of :math:`|\\mathbf c|` on [0, c_max] are counted. Then the
+    velocities are scaled about the frame by ``factor`` (1: left), and ``w[i]`` set to
+    :math:`|\\mathbf v_i - \\mathbf{frame}|` rounded up (:func:`_bound32`), and ``centre`` to
+    the centre-of-mass velocity after. Returns the kinetic energy about the frame after,
+    :math:`\\frac12\\sum_i m_i|\\mathbf v_i - \\mathbf{frame}|^2`.
+    """
     d = frame.shape[0]
+    order = sums.shape[1]
+    bins = hist_c.shape[1]
+    per_c = bins / (2.0 * c_max)  # bins per unit of c
+    per_c2 = (bins / c_max) ** 2  # (bins per unit of |c|)^2
     energy = 0.0
+    mass = 0.0
+    for c in range(d):
+        centre[c] = 0.0
     for a in range(bounds.shape[0] - 1):
-        top = 0.0
+        scale = c_inv[a] * per_c
+        speed_scale = c_inv[a] * c_inv[a] * per_c2
+        if measure:
+            for k in range(order):
+                sums[a, k] = 0.0
         for i in range(bounds[a], bounds[a + 1]):
+            if measure:
+                x = 0.0
+                for c in range(d):
+                    y = state[i, c] - u[c]
+                    x += y * y
+                    bin_c = y * scale + 0.5 * bins  # the bin, counted from -c_max
+                    if bin_c >= 0.0 and bin_c < bins:  # non-negative: int() is the floor
+                        hist_c[a, int(bin_c)] += 1
+                bin_speed = math.sqrt(x * speed_scale)
+                if bin_speed < bins:
+                    hist_speed[a, int(bin_speed)] += 1
+                power = x
+                for k in range(order):
+                    sums[a, k] += power
+                    power *= x
             if factor != 1.0:
                 for c in range(d):
                     state[i, c] = frame[c] + (state[i, c] - frame[c]) * factor
             x2 = _speed_squared(state, i, d, frame)
             energy += particle_mass[i] * x2
-            top = max(top, x2)
-        largest[a] = bound_factor * math.sqrt(top)
-    return 0.5 * energy
-
-
-@njit(cache=True, nogil=True)
-def _power_sums(state, bounds, particle_mass, frame, scaled, out):
-    """``out[a, k - 1]`` = :math:`\\sum_{i \\in a} x_i^k`, :math:`x_i = |\\mathbf v_i - \\mathbf u|^2`
-    (``scaled``: divided by the snapshot's temperature :math:`\\sum_i m_i x_i / (N d)`).
-    Returns the kinetic energy about the frame, :math:`\\frac12\\sum_i m_i x_i`."""
-    n, d = state.shape[0], frame.shape[0]
-    order = out.shape[1]
-    energy = 0.0
-    for a in range(bounds.shape[0] - 1):
-        for k in range(order):
-            out[a, k] = 0.0
-        for i in range(bounds[a], bounds[a + 1]):
-            x = _speed_squared(state, i, d, frame)
-            energy += particle_mass[i] * x
-            power = x
-            for k in range(order):
-                out[a, k] += power
-                power *= x
-    if scaled:  # sum (x / T)^k = (sum x^k) / T^k
-        inverse = n * d / energy
+            w[i] = _bound32(math.sqrt(x2))
+            mass += particle_mass[i]
+            for c in range(d):
+                centre[c] += particle_mass[i] * state[i, c]
+    for c in range(d):
+        centre[c] /= mass
+    if measure and inverse_temperature != 1.0:  # sum (x / T)^k = (sum x^k) / T^k
         for a in range(bounds.shape[0] - 1):
-            power = inverse
+            power = inverse_temperature
             for k in range(order):
-                out[a, k] *= power
-                power *= inverse
+                sums[a, k] *= power
+                power *= inverse_temperature
     return 0.5 * energy
 
 
-def snapshot_histograms(run: HardSphereRun, v: np.ndarray, u: np.ndarray, norm: float) -> None:
-    """Add a snapshot to the run's histograms of :math:`\\mathbf c` (per component) and
-    :math:`|\\mathbf c|` (called by :meth:`HardSphereRun._measure_chunk` after its moments).
-
-    ``v`` holds the snapshot's velocities (in its first d columns), ``u`` is the
-    measuring frame and ``norm`` the temperature :math:`\\mathbf w = \\mathbf v - \\mathbf u`
-    is scaled by (free cooling: the snapshot's global temperature; driven: 1), as for the
-    moments. About 2 ms a snapshot at N = 1e5, d = 3 (3-7 % of a chunk of one collision
-    per particle).
-    :math:`\\mathbf c = \\mathbf w/(\\sqrt{norm}\\,c_a)`, with
-    :math:`c_a = \\sqrt{2\\langle|\\mathbf w|^2\\rangle_a/(d\\,norm)}` (:math:`\\sqrt{2T_a/m_a}`)
-    of the first measured snapshot, kept in ``run.c_scale``.
-    """
-    st = run.st
-    if run.snapshots_done == 0:  # the first measured snapshot sets the scale
-        w = v[:, :st.d] - u
-        w2 = np.sum(w * w, axis=1) / norm
-        for a in range(len(st.masses)):
-            lo, hi = st.bounds[a], st.bounds[a + 1]
-            run.c_scale[a] = math.sqrt(2 * float(w2[lo:hi].mean()) / st.d)
-    _histogram_snapshot(v, st.d, np.asarray(u, dtype=float), st.bounds,
-                        1.0 / (math.sqrt(norm) * run.c_scale),
-                        float(run.settings.histogram_c_max), run.hist_c, run.hist_speed)
-
-
-@njit(cache=True, nogil=True)
-def _histogram_snapshot(v, d, u, bounds, c_inv, c_max, hist_c, hist_speed):
-    """Count every component of c = (v - u) c_inv[a] in [-c_max, c_max] and |c| in [0, c_max]
-    (the velocities in the first d columns of v)."""
-    bins = hist_c.shape[1]
-    per_c = bins / (2.0 * c_max)  # bins per unit of c
-    per_c2 = (bins / c_max) ** 2  # (bins per unit of |c|)^2
-    for a in range(bounds.shape[0] - 1):
-        scale = c_inv[a] * per_c
-        for i in range(bounds[a], bounds[a + 1]):
-            s2 = 0.0
-            for k in range(d):
-                x = (v[i, k] - u[k]) * c_inv[a]
-                s2 += x * x
-                y = (v[i, k] - u[k]) * scale + 0.5 * bins  # the bin, counted from -c_max
-                if y >= 0.0 and y < bins:  # non-negative: int() is the floor
-                    hist_c[a, int(y)] += 1
-            y = math.sqrt(s2 * per_c2)
-            if y < bins:
-                hist_speed[a, int(y)] += 1
+def _histogram_scale(v, u, norm, bounds) -> np.ndarray:
+    """The histograms' speed scale per species,
+    :math:`c_a = \\sqrt{2\\langle|\\mathbf w|^2\\rangle_a/(d\\,norm)}` (:math:`\\sqrt{2T_a/m_a}`),
+    :math:`\\mathbf w = \\mathbf v - \\mathbf u`, of the first measured snapshot; ``norm`` the
+    temperature the velocities are scaled by (free cooling: the snapshot's global
+    temperature; driven: 1)."""
+    d = v.shape[1]
+    w2 = np.sum((v - u) ** 2, axis=1) / norm
+    return np.array([math.sqrt(2 * float(w2[lo:hi].mean()) / d)
+                     for lo, hi in zip(bounds[:-1], bounds[1:])])
