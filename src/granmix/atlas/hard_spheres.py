@@ -229,8 +229,11 @@ def haff_simulation(options) -> Check:
         last = ratio.shape[1] - 1
         label = (f"(sqrt(T_ref/T) - 1)/(t/t0) at t = {HAFF_TIMES[bool(options.quick)][last]:g} t0 "
                  f"({seeds} runs of {n})")
-        # a finite system's pairs collide (N - 1)/N times as often as N -> infinity's
-        rows.append(_compare(label, float(mean[last]), float(sem[last]), (n - 1) / n,
+        # N particles about their fixed centre of mass: T = 2E/(N d) is (N - 1)/N of the
+        # temperature T' of the relative velocities, and each particle has N - 1 partners, so
+        # dT'/dt = -zeta(T') T' exactly as N -> infinity, i.e. dT/dt = -zeta(T) sqrt(N/(N-1)) T
+        # (freely cooling runs of 10 and 40 particles: zeta*/theory = 1.03 and 1.004-1.010)
+        rows.append(_compare(label, float(mean[last]), float(sem[last]), math.sqrt(n / (n - 1)),
                              **{**context, "seed": "per run", "particles": n}))
         tmean = temps.mean(axis=0)
         terr = temps.std(axis=0, ddof=1) / math.sqrt(seeds)
