@@ -2,7 +2,7 @@
 against r, the APPROXIMATE theory beside the exact DSMC.
 
 Run:  python examples/hard_spheres_mixture.py [--out docs/figures/hard_spheres_mixture.png] [--force]
-      (18 DSMC runs: 39 s on a shared core; writes the PNG
+      (18 DSMC runs: 45 s on a shared core; writes the PNG
       and, beside it, the CSV of the DSMC points and the theory at them,
       hard_spheres_mixture.csv; --replot redraws the PNG from that CSV in seconds)
 

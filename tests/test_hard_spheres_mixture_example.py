@@ -51,30 +51,31 @@ def test_the_figure_draws_lines_and_points():
 
 
 def test_the_docs_say_what_the_points_show():
-    """README.md and the API page quote the committed CSV: T1/T2 within 0.4 % of the first
-    Sonine approximation (below it by 0.3-0.4 %, 3.4-3.5 error bars, at m2/m1 = 4,
-    r = 0.2-0.3), up to 1.4 % above the Maxwellian one; error bars 0.07-0.12 %; a_2 off by
-    at most 0.0023 (6.5 error bars) at r >= 0.8 and up to 14 % at r <= 0.4; the point
-    m2/m1 = 4, r = 0.1."""
+    """README.md and the API page quote the committed CSV: T1/T2 within 0.41 % of the first
+    Sonine approximation (above it by 0.3-0.4 %, 3.2-4.5 error bars, at m2/m1 = 4,
+    r = 0.8-0.9, below it by 0.3-0.4 %, 2.8-5.3 error bars, at r = 0.1-0.2), up to 1.2 %
+    above the Maxwellian one; error bars 0.05-0.13 %; a_2 off by at most 0.0037 (13 error
+    bars) at r >= 0.8 and up to 14 % at r <= 0.4; the point m2/m1 = 4, r = 0.1."""
     rows = np.genfromtxt(ROOT / "docs" / "figures" / "hard_spheres_mixture.csv", names=True,
                          delimiter=",")
-    assert np.abs(rows["ratio"] / rows["ratio_sonine"] - 1).max() < 0.004
-    strong_4 = rows[(rows["mass_ratio"] == 4) & (rows["r"] >= 0.2) & (rows["r"] <= 0.3)]
-    assert np.all((0.003 < 1 - strong_4["ratio"] / strong_4["ratio_sonine"])
-                  & (1 - strong_4["ratio"] / strong_4["ratio_sonine"] < 0.004))
-    z = (strong_4["ratio_sonine"] - strong_4["ratio"]) / strong_4["ratio_error"]
-    assert np.all((3.35 < z) & (z < 3.55)), z
-    assert 0.0135 < (rows["ratio"] / rows["ratio_maxwellian"] - 1).max() < 0.0145
-    assert np.all((0.0007 <= rows["ratio_error"] / rows["ratio"])
-                  & (rows["ratio_error"] / rows["ratio"] < 0.00125))
+    assert np.abs(rows["ratio"] / rows["ratio_sonine"] - 1).max() < 0.0041
+    four = rows[rows["mass_ratio"] == 4]
+    for side, chosen in ((1, four[four["r"] >= 0.8]), (-1, four[four["r"] <= 0.2])):
+        excess = side * (chosen["ratio"] / chosen["ratio_sonine"] - 1)
+        z = side * (chosen["ratio"] - chosen["ratio_sonine"]) / chosen["ratio_error"]
+        assert len(chosen) == 2 and np.all((0.003 < excess) & (excess < 0.0041)), excess
+        assert np.all((2.75 < z) & (z < 5.35)), z
+    assert 0.0115 < (rows["ratio"] / rows["ratio_maxwellian"] - 1).max() < 0.0125
+    assert np.all((0.0005 <= rows["ratio_error"] / rows["ratio"])
+                  & (rows["ratio_error"] / rows["ratio"] < 0.00135))
     moderate, strong = rows[rows["r"] >= 0.8], rows[rows["r"] <= 0.4]
     for species in ("a2_1", "a2_2"):
-        assert np.abs(moderate[species] - moderate[f"{species}_sonine"]).max() < 0.0023
+        assert np.abs(moderate[species] - moderate[f"{species}_sonine"]).max() < 0.0037
         assert (np.abs(moderate[species] - moderate[f"{species}_sonine"])
-                / moderate[f"{species}_error"]).max() < 6.5
+                / moderate[f"{species}_error"]).max() < 13.5
         assert np.abs(strong[species] / strong[f"{species}_sonine"] - 1).max() < 0.145
     point = rows[(rows["mass_ratio"] == 4) & (rows["r"] == 0.1)][0]
-    quoted = "0.1302 +- 0.0010 against 0.1509"
+    quoted = "0.1309 +- 0.0012 against 0.1509"
     assert quoted == (f"{point['a2_2']:.4f} +- {point['a2_2_error']:.4f} against "
                       f"{point['a2_2_sonine']:.4f}")
     for page in (ROOT / "README.md", ROOT / "docs" / "api" / "theory.rst"):
