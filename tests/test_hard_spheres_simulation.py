@@ -312,7 +312,7 @@ def test_the_kernel_conserves_momentum_and_books_the_exact_energy_loss():
 
 def test_the_bath_margin_violations_are_counted_and_leave_no_measurable_bias(monkeypatch):
     """OU bath, d = 3, r = 0.8: the particles' bounds carry a margin for the bath's noise
-    between updates (6 standard deviations by default: no violation in these 1e5
+    between updates (7 standard deviations by default: no violation in these 1e5
     collisions). A margin of 1 standard deviation is violated (about 1e-2 per collision,
     each counted), yet T and a_2 agree with the default run within 4 combined errors."""
     import granmix.simulation.hard_spheres as hs

@@ -86,8 +86,11 @@ from .intrinsics import prefetch_row
 from .rng import exponential, next_u64, normal_pair, seed_states, uniform
 
 #: the bath's margin of the particles' speed bounds, in standard deviations of the speed's
-#: growth between two updates of a particle (see :func:`_bath_margins`)
-BATH_MARGIN = 6.0
+#: growth between two updates of a particle (see :func:`_bath_margins`); 7 keeps the
+#: violations below 1e-9 per collision in the strong bath of
+#: benchmarks/study_violation_rate.py (about 1e-10 extrapolated, where 6 gave 3e-9 for a
+#: binary mixture)
+BATH_MARGIN = 7.0
 _INV_2_52 = 2.0 ** -52
 
 __all__ = ["BOUND_SCHEME", "HardSphereInterrupted", "HardSphereResult", "HardSphereRun",
@@ -576,7 +579,7 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
 #: how the candidates are bounded (recorded in the run file; the module docstring has the scheme)
 BOUND_SCHEME = ("per-particle speed bounds: |g| <= W_i + W_j, W_i the particle's |v_i - u| "
                 "when last brought up to date (times bound_factor; float32, rounded up), "
-                "plus with a bath a margin of BATH_MARGIN standard deviations of "
+                f"plus with a bath a margin of {BATH_MARGIN:g} standard deviations of "
                 "the noise until its next update; candidates i in proportion to W_i, j "
                 "uniform, chosen from their own random stream (one candidate ahead); the "
                 "bounds recomputed from the velocities at every chunk")
