@@ -122,7 +122,7 @@ def test_violations_are_counted_and_the_bound_grows():
     """Bounds capped below the speeds (bound_factor < 1: at half the species' largest speed
     at every snapshot) are violated; a particle's bound is restored when it is brought up
     to date. The bounds are per particle, so about a tenth of the collisions of a chunk
-    meet a fast particle not yet restored (0.11 measured)."""
+    meet a fast particle not yet restored (0.096 measured)."""
     result = simulate_hard_spheres(one(0.9), HardSphereSettings(
         n_particles=1000, equilibrate=2, run=20, sample_every=1, batches=10, seed=4,
         bound_factor=0.5))
@@ -156,13 +156,15 @@ LONG = dict(n_particles=20_000, equilibrate=20, run=400, sample_every=1, batches
 @pytest.mark.slow
 def test_one_species_hcs_against_the_first_sonine_approximation():
     """d = 3, r = 0.9, N = 20000, 400 collisions per particle, seed 1. Measured:
-    a_2 = -0.01610 +- 0.00045 against van Noije & Ernst's -0.01456 (seeds 1-4: -0.01595
-    +- 0.00011 from their scatter, so the linearised first Sonine approximation is
-    0.0014 +- 0.0001, 10 %, too high; a single run's a_2 scatters by 0.0002-0.0006 between
-    seeds); the cooling rate zeta / (n sigma^2 sqrt(T/m)) = 0.44735 +- 0.00024 against
-    0.44780 with the a_2 correction (-1.9 standard errors; 0.44902 without it, -7); the
-    collision frequency nu / (n sigma^2 sqrt(T/m)) = 7.0954 +- 0.0031 against
-    4 sqrt(pi) (1 - a_2/16) (N-1)/N = 7.0959 with the theory's a_2 (-0.2 standard errors).
+    a_2 = -0.01590 +- 0.00044 against van Noije & Ernst's -0.01456 (seeds 1-4: -0.01578
+    +- 0.00026 from their scatter, so the linearised first Sonine approximation is
+    0.0012 +- 0.0003, 8 %, too high; a single run's a_2 scatters by 0.0001-0.0007 between
+    seeds); the cooling rate zeta / (n sigma^2 sqrt(T/m)) = 0.44729 +- 0.00031 against
+    0.44780 with the a_2 correction (-1.6 standard errors; 0.44902 without it, -5.6); the
+    collision frequency nu / (n sigma^2 sqrt(T/m)) = 7.1002 +- 0.0042 against
+    4 sqrt(pi) (1 - a_2/16) sqrt((N-1)/N) = 7.0961 with the theory's a_2 (+1.0 standard
+    errors). The kernel before the second random stream gave a_2 = -0.01610 +- 0.00045
+    (seeds 1-4: -0.01595 +- 0.00011), zeta 0.44735 +- 0.00024 and nu 7.0954 +- 0.0031.
     No violations (without a bath a particle's speed changes only in collisions, which the
     bound sees)."""
     model = unit(0.9)
@@ -179,19 +181,19 @@ def test_one_species_hcs_against_the_first_sonine_approximation():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("r, mass_ratio, measured", [
-    (0.9, 4.0, (0.87056, 0.00089)), (0.8, 4.0, (0.75351, 0.00087)),
-    (0.8, 10.0, (0.49030, 0.00060)), (0.5, 4.0, (0.48682, 0.00054))])
+    (0.9, 4.0, (0.86798, 0.00081)), (0.8, 4.0, (0.75460, 0.00093)),
+    (0.8, 10.0, (0.48992, 0.00054)), (0.5, 4.0, (0.48718, 0.00056))])
 def test_binary_hcs_temperature_ratio_against_garzo_dufty(r, mass_ratio, measured):
     """d = 3, equal diameters, x_1 = 1/2, N = 20000, 400 collisions per particle, seed 2.
     Measured T1/T2 (``measured``) against the Maxwellian approximation: r = 0.9, m2/m1 = 4:
-    0.87056 +- 0.00089 vs 0.86457 (+0.69 %); r = 0.8: 0.75351 +- 0.00087 vs 0.74562
-    (+1.06 %); r = 0.8, m2/m1 = 10: 0.49030 +- 0.00060 vs 0.48575 (+0.94 %); r = 0.5:
-    0.48682 +- 0.00054 vs 0.48330 (+0.73 %) (the kernel before the packed rows and float32
-    bounds, another random stream, gave 0.87015, 0.75199, 0.49004, 0.48686, all within 1.3
-    combined errors; 96 seeds of N = 5000, 200 collisions per particle, at r = 0.8,
-    m2/m1 = 4 give 0.7522 +- 0.0003 from their scatter, a deviation of 0.88 +- 0.04 %). The approximation is low by about 1 % in all four
-    (Montanero & Garzo 2002 found a few per cent), within 3 of the run's errors of 1 % or
-    less, and by many standard errors: it is an approximation, not the truth."""
+    0.86798 +- 0.00081 vs 0.86457 (+0.39 %); r = 0.8: 0.75460 +- 0.00093 vs 0.74562
+    (+1.20 %); r = 0.8, m2/m1 = 10: 0.48992 +- 0.00054 vs 0.48575 (+0.86 %); r = 0.5:
+    0.48718 +- 0.00056 vs 0.48330 (+0.80 %) (the kernel before the second random stream
+    gave 0.87056, 0.75351, 0.49030, 0.48682, all within 2.2 combined errors; 96 seeds of
+    N = 5000, 200 collisions per particle, at r = 0.8, m2/m1 = 4 give 0.7522 +- 0.0003 from
+    their scatter, a deviation of 0.88 +- 0.04 %). The approximation is low by 0.4-1.2 % in
+    all four (Montanero & Garzo 2002 found a few per cent), within 3 of the run's errors of
+    1 % or less, and by 4-10 standard errors: it is an approximation, not the truth."""
     model = Model.hard_spheres(masses=[1.0, mass_ratio], fractions=[0.5, 0.5], restitution=r,
                                diameters=[1.0, 1.0], density=1.0)
     result = simulate_hard_spheres(model, HardSphereSettings(**LONG, seed=2))
@@ -260,11 +262,12 @@ def test_elastic_mixture_collision_frequency_per_species_pair_class():
 @pytest.mark.slow
 def test_elastic_mixture_equipartition_over_seeds():
     """The elastic mixture above (N = 2000, 400 collisions per particle) in 8 seeds:
-    T_1 / T = 1.0004 +- 0.0015 (error from the seeds' scatter), equipartition. These 8
-    seeds scatter 1.8 times as much as the runs' own batch-means errors (mostly seed 105
-    at -3.3 errors); 16 more (108-123) scatter 0.78 times as much, T_1 / T = 1.0002 +-
-    0.0005: the batch errors hold, and the batch length (5, 20, 80 batches) does not
-    change them."""
+    T_1 / T = 1.0010 +- 0.0010 (error from the seeds' scatter), equipartition. These 8
+    seeds scatter 0.99 times as much as the runs' own batch-means errors (the worst, seed
+    102, at +1.4 errors); 16 more (108-123) scatter 0.97 times as much, T_1 / T = 1.0001 +-
+    0.0007 (worst seed 120 at -2.2 errors): the batch errors hold, and the batch length
+    (5, 20, 80 batches) does not change them (the kernel before the second random stream
+    gave 1.0004 +- 0.0015, scatter 1.8 times, seed 105 at -3.3 errors)."""
     model = Model.hard_spheres(masses=[1.0, 3.0], fractions=[0.3, 0.7], restitution=1.0,
                                diameters=[1.0, 1.5], density=0.5, contact_value=1.2)
     values = np.array([simulate_hard_spheres(model, HardSphereSettings(

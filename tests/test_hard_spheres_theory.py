@@ -332,7 +332,7 @@ def test_mixture_sonine_state_solves_its_equations(bath):
 
 def test_sonine_moves_the_hcs_temperature_ratio_little():
     """d = 3, equal diameters, x_1 = 1/2, m_2/m_1 = 4: the first Sonine ratio lies above the
-    Maxwellian approximation's by 0.5 - 0.8 % (the DSMC's T1/T2 is 0.6 - 0.9 % above the
+    Maxwellian approximation's by 0.5 - 0.8 % (the DSMC's T1/T2 is 0.4 - 1.2 % above the
     Maxwellian's: tests/test_hard_spheres_simulation.py)."""
     for r, maxwellian, sonine in ((0.9, 0.8645727, 0.8690864), (0.8, 0.7456183, 0.7509879),
                                   (0.5, 0.4833017, 0.4873938)):
