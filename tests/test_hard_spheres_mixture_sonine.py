@@ -17,18 +17,18 @@ def test_binary_hcs_against_the_first_sonine_approximation():
     N = 10000, 20 + 200 collisions per particle, 20 batches. Measured (mean of the seeds +-
     its standard error from their scatter):
 
-    * T1/T2 = 0.75320 +- 0.00032 against the first Sonine approximation's 0.75099 (+0.29 %,
-      7 standard errors) and the Maxwellian approximation's 0.74562 (+1.02 %);
-    * a_2^(1) (light) = -0.01876 +- 0.00045 against -0.01542 (0.0033 = 22 % off, 7 standard
+    * T1/T2 = 0.75362 +- 0.00052 against the first Sonine approximation's 0.75099 (+0.35 %,
+      5 standard errors) and the Maxwellian approximation's 0.74562 (+1.07 %);
+    * a_2^(1) (light) = -0.01838 +- 0.00042 against -0.01542 (0.0030 = 19 % off, 7 standard
       errors: the approximation's error, as for one species, where van Noije & Ernst's a_2
-      is 10 % off at r = 0.9); a_2^(2) = 0.00338 +- 0.00044 against 0.00354 (0.4 errors).
+      is 8 % off at r = 0.9); a_2^(2) = 0.00328 +- 0.00038 against 0.00354 (0.7 errors).
 
-    The same seeds with the kernel before the packed rows and float32 bounds (another random
-    stream) gave 0.75266 +- 0.00081, -0.01775 +- 0.00038, 0.00348 +- 0.00051: within 1.7
-    combined errors. The tolerances are that run's deviations (``measured``) plus 3
-    standard errors. The seeds scatter 0.61, 1.23, 0.82 times the runs' own batch-means
-    errors (T1/T2, a_2^(1), a_2^(2); the earlier stream: 1.41, 1.03, 0.96): the errors are
-    honest to the precision 8 seeds give (a ratio of 1 +- 0.27)."""
+    The same seeds with the kernel before the second random stream gave 0.75320 +- 0.00032,
+    -0.01876 +- 0.00045, 0.00338 +- 0.00044: within 0.7 combined errors. The tolerances are
+    this run's deviations (``measured``) plus 3 standard errors. The seeds scatter 0.86,
+    1.12, 0.83 times the runs' own batch-means errors (T1/T2, a_2^(1), a_2^(2); the earlier
+    stream: 0.61, 1.23, 0.82): the errors are honest to the precision 8 seeds give (a ratio
+    of 1 +- 0.27)."""
     model = Model.hard_spheres(masses=[1.0, 4.0], fractions=[0.5, 0.5], restitution=0.8,
                                diameters=[1.0, 1.0], density=1.0)
     values, errors = [], []
@@ -42,7 +42,7 @@ def test_binary_hcs_against_the_first_sonine_approximation():
     mean = values.mean(axis=0)
     sem = values.std(axis=0, ddof=1) / np.sqrt(len(values))
     theory = np.array([sonine_temperature_ratio(model), *sonine_mixture_a2(model)])
-    measured = np.array([0.00167, 0.00233, 0.00006])  # |DSMC - theory| of the earlier stream
+    measured = np.array([0.00263, 0.00295, 0.00026])  # |DSMC - theory| of this stream
     assert np.all(np.abs(mean - theory) <= measured + 3 * sem), (mean, sem, theory)
     # the a_2 corrections bring the ratio closer than the Maxwellian approximation
     assert abs(mean[0] - theory[0]) < abs(mean[0] - maxwellian_temperature_ratio(model)) / 3
@@ -53,24 +53,24 @@ def test_binary_hcs_against_the_first_sonine_approximation():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("bath, measured", [
-    (dict(noise=1.0), [0.00004, 0.00071, 0.00132, 0.00062]),
-    (dict(friction=1.0, bath_temperature=1.0), [0.00035, 0.00011, 0.00043, 0.00024])])
+    (dict(noise=1.0), [0.00036, 0.00151, 0.00085, 0.00096]),
+    (dict(friction=1.0, bath_temperature=1.0), [0.00051, 0.00072, 0.00005, 0.00102])])
 def test_driven_binary_against_the_first_sonine_approximation(bath, measured):
     """d = 3, m_2/m_1 = 4, x_1 = 1/2, equal diameters, r = 0.5, white noise (D = 1, the
     model's noise on the momentum) or the OU bath (Gamma = T_b = 1); 4 seeds (60-63), each
     N = 10000, 20 + 200 collisions per particle; errors: the runs' batch-means errors
     combined. Measured (T_1, T_2, a_2^(1), a_2^(2)):
 
-    * white noise: 0.96763, 0.85475, 0.04304, 0.01504 (+- 0.00067, 0.00073, 0.00051,
-      0.00072) against the first Sonine approximation's 0.96642, 0.85472, 0.04416, 0.01549;
-      the Maxwellian approximation's T_1 = 0.97512 is 0.8 % (11 errors) off;
-    * OU bath: 0.56282, 0.51331, 0.02427, 0.01003 (+- 0.00030, 0.00046, 0.00047, 0.00055)
-      against 0.56250, 0.51348, 0.02424, 0.01069; the Maxwellian T_1 = 0.56409 is 4 errors
-      off.
+    * white noise: 0.96606, 0.85322, 0.04331, 0.01453 (+- 0.00062, 0.00078, 0.00052,
+      0.00069) against the first Sonine approximation's 0.96642, 0.85472, 0.04416, 0.01549;
+      the Maxwellian approximation's T_1 = 0.97512 is 0.9 % (14.5 errors) off;
+    * OU bath: 0.56199, 0.51276, 0.02430, 0.01171 (+- 0.00029, 0.00041, 0.00050, 0.00062)
+      against 0.56250, 0.51348, 0.02424, 0.01069; the Maxwellian T_1 = 0.56409 is 0.4 %
+      (7.3 errors) off.
 
-    ``measured`` are the deviations of the kernel before the packed rows and float32 bounds
-    (another random stream: white noise 0.96638, 0.85401, 0.04284, 0.01487; OU bath
-    0.56285, 0.51337, 0.02467, 0.01045, within 1.6 combined errors of the above).
+    ``measured`` are these deviations. The kernel before the second random stream gave
+    white noise 0.96763, 0.85475, 0.04304, 0.01504; OU bath 0.56282, 0.51331, 0.02427,
+    0.01003, within 2.1 combined errors of the above.
     The tolerances are the measured deviations (``measured``) plus 3 errors."""
     model = Model.hard_spheres(masses=[1.0, 4.0], fractions=[0.5, 0.5], restitution=0.5,
                                diameters=[1.0, 1.0], density=1.0, **bath)
@@ -86,6 +86,6 @@ def test_driven_binary_against_the_first_sonine_approximation(bath, measured):
     theory = np.concatenate([sonine_temperatures(model), sonine_mixture_a2(model)])
     assert np.all(np.abs(mean - theory) <= np.array(measured) + 3 * error), (mean, error, theory)
     # the a_2 corrections matter: the Maxwellian T_1 is farther off, by more than 2 errors
-    # (measured: 11 errors with white noise, 4.2 with the OU bath)
+    # (measured: 14.5 errors with white noise, 7.3 with the OU bath)
     maxwellian = maxwellian_temperatures(model)
     assert abs(mean[0] - maxwellian[0]) > abs(mean[0] - theory[0]) + 2 * error[0]
