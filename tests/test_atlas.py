@@ -208,10 +208,11 @@ def test_the_cli_writes_the_whole_quick_atlas(tmp_path, capsys):
 @pytest.mark.slow
 def test_the_full_atlas_confirms_every_simulated_entry(tmp_path):
     """The full sizes (Maxwell: 50 000 particles, 1000 relaxation times; DSMC: 20 000 particles,
-    400 collisions per particle): 178 s of CPU, 181 s wall at load 2. The hard-sphere
-    entries' verdicts at seed 2002 (per-particle DSMC bounds): Haff confirmed (every value
-    within 2.1 SE of the first Sonine rate), a_2, the HCS and the white-noise ratios
-    approximate (deviations up to 0.030, 0.9 % and 1.7 %), the OU bath confirmed."""
+    400 collisions per particle): 70 s of CPU, 71 s wall on the shared 2 cores
+    (2026-12-20). The hard-sphere entries' verdicts at seed 2002 (per-particle DSMC bounds):
+    Haff confirmed (every value within 1.9 SE of the first Sonine rate), a_2, the HCS and
+    the white-noise ratios approximate (deviations up to 0.028, 1.0 % and 1.6 %), the OU
+    bath confirmed."""
     results = run_atlas(tmp_path / "full", options=AtlasOptions(quick=False, seed=2002))
     assert results["failures"] == []
     for e in results["entries"]:
@@ -259,7 +260,8 @@ def test_the_derived_cooling_ratio_has_its_limits():
 
 def test_haff_s_law_and_the_cooling_rate_against_the_dsmc():
     """Quick size, seed 7: zeta* within 4 standard errors of the first Sonine rate (d = 3, 2;
-    measured -0.35 and -0.49 SE), T(t) of 8 runs on Haff's curve up to t = 100 t0."""
+    measured -0.66 and -0.81 SE), T(t) of 8 runs on Haff's curve up to t = 100 t0 (+3.3 and
+    -0.8 SE)."""
     check = entry("haff_hard_spheres").simulation(QUICK)
     assert check.verdict == "confirmed" and not check.exact, check.summary
     sonine = [row for row in check.rows if "Sonine" in row["quantity"]]
@@ -271,7 +273,7 @@ def test_haff_s_law_and_the_cooling_rate_against_the_dsmc():
 
 def test_van_noije_ernst_a2_departs_from_the_dsmc_at_strong_inelasticity():
     """Quick size, seed 7: within 0.012 of the DSMC for r >= 0.7 everywhere; at r = 0.3 in free
-    cooling the DSMC's a_2 is below the linearised first Sonine value (d = 2: 0.143 +- 0.004
+    cooling the DSMC's a_2 is below the linearised first Sonine value (d = 2: 0.148 +- 0.005
     against 0.179 at this size), as Santos & Montanero found the linear estimate to fail."""
     check = entry("vne1998_a2").simulation(QUICK)
     assert check.verdict in ("confirmed", "approximate") and not check.exact
@@ -288,7 +290,7 @@ def test_van_noije_ernst_a2_departs_from_the_dsmc_at_strong_inelasticity():
                                             ("kg2014_ou_bath_mixture", 0.03)])
 def test_the_mixture_temperature_ratios_against_the_maxwellian_approximation(key, tolerance):
     """Quick size: the Maxwellian approximation within a few per cent of the DSMC's T1/T2
-    (largest 1.9 % at r = 0.5 in the HCS); no bound violations in these runs."""
+    (largest 2.3 % at r = 0.95, m1/m2 = 10 in the HCS); no bound violations in these runs."""
     check = entry(key).simulation(QUICK)
     assert check.verdict in ("confirmed", "approximate") and not check.exact, check.summary
     assert check.rows and all(abs(row["relative difference"]) < tolerance for row in check.rows)
