@@ -208,11 +208,12 @@ def test_the_cli_writes_the_whole_quick_atlas(tmp_path, capsys):
 @pytest.mark.slow
 def test_the_full_atlas_confirms_every_simulated_entry(tmp_path):
     """The full sizes (Maxwell: 50 000 particles, 1000 relaxation times; DSMC: 20 000 particles,
-    400 collisions per particle): 70 s of CPU, 71 s wall on the shared 2 cores
-    (2026-12-20). The hard-sphere entries' verdicts at seed 2002 (per-particle DSMC bounds):
-    Haff confirmed (every value within 1.9 SE of the first Sonine rate), a_2, the HCS and
-    the white-noise ratios approximate (deviations up to 0.028, 1.0 % and 1.6 %), the OU
-    bath confirmed."""
+    400 collisions per particle): 70-92 s of CPU, 71-99 s wall on the shared 2 cores
+    (2026-12-20, depending on the load). The hard-sphere entries' verdicts at seed 2002
+    (per-particle DSMC bounds, the bath margin of 7 standard deviations): Haff confirmed
+    (every value within 1.9 SE of the first Sonine rate), a_2 and the HCS, white-noise and
+    OU-bath ratios approximate (deviations up to 0.028, 1.0 %, 1.6 % and 0.4 %; the OU bath
+    at r = 0.9 4.7 SE below the Maxwellian approximation, 2.0 below the first Sonine)."""
     results = run_atlas(tmp_path / "full", options=AtlasOptions(quick=False, seed=2002))
     assert results["failures"] == []
     for e in results["entries"]:
@@ -289,11 +290,14 @@ def test_van_noije_ernst_a2_departs_from_the_dsmc_at_strong_inelasticity():
                                             ("white_noise_mixture", 0.03),
                                             ("kg2014_ou_bath_mixture", 0.03)])
 def test_the_mixture_temperature_ratios_against_the_maxwellian_approximation(key, tolerance):
-    """Quick size: the Maxwellian approximation within a few per cent of the DSMC's T1/T2
-    (largest 2.3 % at r = 0.95, m1/m2 = 10 in the HCS); no bound violations in these runs."""
+    """Quick size: the Maxwellian approximation within a few per cent of the DSMC's T1/T2,
+    beyond the quick runs' 3 standard errors (up to 0.7 %: white noise, d = 2, r = 0.5 is
+    3.4 +- 0.7 % off here, 1.56 +- 0.10 % in the full atlas); no bound violations."""
     check = entry(key).simulation(QUICK)
     assert check.verdict in ("confirmed", "approximate") and not check.exact, check.summary
-    assert check.rows and all(abs(row["relative difference"]) < tolerance for row in check.rows)
+    assert check.rows and all(
+        abs(row["DSMC - approximation"]) < tolerance * row["approximation"]
+        + 3 * row["standard error"] for row in check.rows), check.summary
     assert all(row["violations per collision"] == 0 for row in check.rows)
 
 

@@ -53,22 +53,24 @@ def test_binary_hcs_against_the_first_sonine_approximation():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("bath, measured", [
-    (dict(noise=1.0), [0.00036, 0.00151, 0.00085, 0.00096]),
-    (dict(friction=1.0, bath_temperature=1.0), [0.00051, 0.00072, 0.00005, 0.00102])])
+    (dict(noise=1.0), [0.00061, 0.00188, 0.00056, 0.00092]),
+    (dict(friction=1.0, bath_temperature=1.0), [0.00018, 0.00042, 0.00008, 0.00006])])
 def test_driven_binary_against_the_first_sonine_approximation(bath, measured):
     """d = 3, m_2/m_1 = 4, x_1 = 1/2, equal diameters, r = 0.5, white noise (D = 1, the
     model's noise on the momentum) or the OU bath (Gamma = T_b = 1); 4 seeds (60-63), each
     N = 10000, 20 + 200 collisions per particle; errors: the runs' batch-means errors
     combined. Measured (T_1, T_2, a_2^(1), a_2^(2)):
 
-    * white noise: 0.96606, 0.85322, 0.04331, 0.01453 (+- 0.00062, 0.00078, 0.00052,
-      0.00069) against the first Sonine approximation's 0.96642, 0.85472, 0.04416, 0.01549;
-      the Maxwellian approximation's T_1 = 0.97512 is 0.9 % (14.5 errors) off;
-    * OU bath: 0.56199, 0.51276, 0.02430, 0.01171 (+- 0.00029, 0.00041, 0.00050, 0.00062)
-      against 0.56250, 0.51348, 0.02424, 0.01069; the Maxwellian T_1 = 0.56409 is 0.4 %
-      (7.3 errors) off.
+    * white noise: 0.96703, 0.85284, 0.04472, 0.01457 (+- 0.00070, 0.00082, 0.00061,
+      0.00080) against the first Sonine approximation's 0.96642, 0.85472, 0.04416, 0.01549;
+      the Maxwellian approximation's T_1 = 0.97512 is 0.8 % (11.6 errors) off;
+    * OU bath: 0.56232, 0.51306, 0.02432, 0.01074 (+- 0.00031, 0.00047, 0.00047, 0.00053)
+      against 0.56250, 0.51348, 0.02424, 0.01069; the Maxwellian T_1 = 0.56409 is 0.3 %
+      (5.8 errors) off.
 
-    ``measured`` are these deviations. The kernel before the second random stream gave
+    ``measured`` are these deviations (the bath margin of 7 standard deviations; with 6,
+    the same stream gave white noise 0.96606, 0.85322, 0.04331, 0.01453 and OU bath
+    0.56199, 0.51276, 0.02430, 0.01171). The kernel before the second random stream gave
     white noise 0.96763, 0.85475, 0.04304, 0.01504; OU bath 0.56282, 0.51331, 0.02427,
     0.01003, within 2.1 combined errors of the above.
     The tolerances are the measured deviations (``measured``) plus 3 errors."""
@@ -86,6 +88,6 @@ def test_driven_binary_against_the_first_sonine_approximation(bath, measured):
     theory = np.concatenate([sonine_temperatures(model), sonine_mixture_a2(model)])
     assert np.all(np.abs(mean - theory) <= np.array(measured) + 3 * error), (mean, error, theory)
     # the a_2 corrections matter: the Maxwellian T_1 is farther off, by more than 2 errors
-    # (measured: 14.5 errors with white noise, 7.3 with the OU bath)
+    # (measured: 11.6 errors with white noise, 5.8 with the OU bath)
     maxwellian = maxwellian_temperatures(model)
     assert abs(mean[0] - maxwellian[0]) > abs(mean[0] - theory[0]) + 2 * error[0]
