@@ -315,6 +315,15 @@ def test_a_signal_saves_the_checkpoint_and_what_was_measured(tmp_path):
     (tmp_path / "bad").write_bytes(data[:-10])
     with pytest.raises(CheckpointError, match="truncated"):
         HardSphereRun.from_checkpoint(tmp_path / "bad")
+    # a checkpoint of the version with one random stream and no stored bounds
+    from granmix.simulation import checkpoint
+
+    meta, arrays = checkpoint.read(tmp_path / "ckpt")
+    arrays = {name: value for name, value in arrays.items() if name != "w"}
+    arrays["rng"] = arrays["rng"][0]
+    checkpoint.write(tmp_path / "old", meta, arrays)
+    with pytest.raises(CheckpointError, match="one random stream"):
+        HardSphereRun.from_checkpoint(tmp_path / "old")
     assert _numbers(HardSphereRun.from_checkpoint(tmp_path / "ckpt").drive()) == \
         _numbers(HardSphereRun(MODEL, SETTINGS).drive())
 

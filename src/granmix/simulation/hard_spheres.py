@@ -1015,6 +1015,10 @@ class HardSphereRun:
                     + ", ".join(f"{k} = {saved_settings.identity()[k]!r}" for k in diff) + ")")
             saved_settings = dataclasses.replace(saved_settings,
                                                  checkpoint_every=settings.checkpoint_every)
+        if "w" not in arrays and arrays.get("rng", np.empty(0)).shape == (4,):
+            raise CheckpointError(f"{path}: a checkpoint of an earlier granmix, whose hard-sphere "
+                                  "runs drew from one random stream; this version cannot "
+                                  "continue it (start the run again)")
         run = cls(model if model is not None else saved_model, saved_settings, fresh=False)
         n, d = run.st.n, run.st.d
         shapes = {"v": (n, d), "tlast": (n,), "w": (n,), "rng": (2, 4)}
