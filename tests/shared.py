@@ -1,4 +1,8 @@
-"""Models and config texts shared by the tests (plain data, imported by the test modules)."""
+"""Models, config texts and inputs shared by the tests (imported by the test modules)."""
+
+import math
+
+import numpy as np
 
 from granmix.paper import FIGDISTRIB_MODEL
 
@@ -32,3 +36,13 @@ dimension = 3
 kernel = "hard_spheres"
 density = 1.0
 """
+
+
+def ou_gamma_dt(rng, n):
+    """n values of Gamma dt for the OU transition's bit-identity tests: half log-uniform from
+    1e-300 (expm1's precision) to 100, half exponential, and the edges (0, the smallest
+    double, ln 2 / 2, 40 and 41 about the -40 cut, 800), shuffled."""
+    gamma_dt = np.concatenate([10.0 ** rng.uniform(-300, 2, n // 2), rng.exponential(0.2, n // 2)])
+    gamma_dt[:8] = [0.0, 5e-324, math.log(2) / 2, 0.3466, 1.0, 40.0, 41.0, 800.0]
+    rng.shuffle(gamma_dt)
+    return gamma_dt

@@ -23,6 +23,8 @@ from granmix.simulation.rng import seed_states
 from granmix.theory import relaxation_time, stationary_moments, temperature_ratio, temperatures
 from granmix.theory import sonine_coefficients as theory_sonine
 
+from shared import ou_gamma_dt
+
 K_SIGMA = 4.0
 
 MIXTURES = {
@@ -454,9 +456,7 @@ def test_vector_ou_pair_is_bit_identical_to_the_scalar_step():
     from Gamma dt = 0 and tiny (expm1's precision) to beyond the -40 cut-off."""
     rng = np.random.default_rng(8)
     n = 200_000
-    gamma_dt = np.concatenate([10.0 ** rng.uniform(-300, 2, n // 2), rng.exponential(0.2, n // 2)])
-    gamma_dt[:8] = [0.0, 5e-324, math.log(2) / 2, 0.3466, 1.0, 40.0, 41.0, 800.0]
-    rng.shuffle(gamma_dt)
+    gamma_dt = ou_gamma_dt(rng, n)
     friction = rng.uniform(0.001, 2.0, n)
     t = 123.456
     state = np.empty((n, 2))

@@ -25,6 +25,8 @@ from granmix.simulation.probes import ou_factors_pair_array
 from granmix.simulation.rng import seed_states
 from granmix.sonine import sonine_coefficients
 
+from shared import ou_gamma_dt
+
 K_SIGMA = 4.0
 
 
@@ -157,9 +159,7 @@ def test_vector_ou_factors_are_bit_identical_to_the_scalar_ones():
     expm1/sqrt bits, from Gamma dt = 0 and tiny (expm1's precision) to beyond the -40 cut."""
     rng = np.random.default_rng(9)
     n = 100_000
-    gamma_dt = np.concatenate([10.0 ** rng.uniform(-300, 2, n // 2), rng.exponential(0.2, n // 2)])
-    gamma_dt[:8] = [0.0, 5e-324, math.log(2) / 2, 0.3466, 1.0, 40.0, 41.0, 800.0]
-    rng.shuffle(gamma_dt)
+    gamma_dt = ou_gamma_dt(rng, n)
     friction = rng.uniform(0.001, 2.0, n)
     pair, single = ou_factors_pair_array(gamma_dt / friction, friction, rng.uniform(0.1, 10.0, n))
     assert np.array_equal(pair.view(np.uint64), single.view(np.uint64))
