@@ -447,7 +447,7 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
     temperature_per_energy = 2.0 / (n * d)
     sqrt_t = math.sqrt(temperature_per_energy * energy) if is_cooling and energy > 0.0 else 0.0
     loss_sum, root_time, plain_time = 0.0, 0.0, 0.0
-    gap, u_pair, a, b, i, j, touched, q0, q1, q2, q3 = _choose_candidate(
+    gap, _, a, b, i, j, touched, q0, q1, q2, q3 = _choose_candidate(
         w, delta, bounds, cumulative, n_species, total, bound_max, -1, -1, q0, q1, q2, q3)
     p0, p1, p2, p3 = q0, q1, q2, q3  # the choice stream before the next candidate's choice
     while accepted < max_collisions:
@@ -550,10 +550,9 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
                 gap_n, u_n, a_n, b_n, i_n, j_n, touched, q0, q1, q2, q3 = _choose_candidate(
                     w, delta, bounds, cumulative, n_species, total, bound_max, -1, -1,
                     q0, q1, q2, q3)
-            gap, u_pair, a, b, i, j = gap_n, u_n, a_n, b_n, i_n, j_n
+            gap, a, b, i, j = gap_n, a_n, b_n, i_n, j_n
         elif accepted < max_collisions:
-            p0, p1, p2, p3 = q0, q1, q2, q3
-            gap, u_pair, a, b, i, j, touched, q0, q1, q2, q3 = _choose_candidate(
+            gap, _, a, b, i, j, touched, q0, q1, q2, q3 = _choose_candidate(
                 w, delta, bounds, cumulative, n_species, total, bound_max, -1, -1,
                 q0, q1, q2, q3)
     if lookahead and accepted >= max_collisions:
@@ -848,10 +847,12 @@ class HardSphereRun:
         self.frame = np.zeros(d)
         self.bound_speed = np.zeros(len(st.masses))
         self.w = np.empty(n, dtype=np.float32)
-        # the centre of mass (every particle is at the clock), the energy, the bounds
-        _synchronise(self.state, d, st.bounds, st.friction, st.stat_var, st.noise,
-                     st.has_friction, self.clock[0], self.rng[0], st.particle_mass, self.frame)
-        self.cooling[0] = _energy(self.state, st.particle_mass, self.frame)
+        if st.cooling:  # the frame and the energy the first rescaling needs (with a bath
+            # the chunk's end finds the centre of mass itself)
+            _synchronise(self.state, d, st.bounds, st.friction, st.stat_var, st.noise,
+                         st.has_friction, self.clock[0], self.rng[0], st.particle_mass,
+                         self.frame)
+            self.cooling[0] = _energy(self.state, st.particle_mass, self.frame)
         self._end_chunk(measure=False)
         self.t_eq0 = float(self.clock[0])
 
