@@ -378,3 +378,29 @@ def test_simulate_resumes_a_hard_sphere_checkpoint_without_its_config(tmp_path, 
     assert ds.temperature.values.tolist() == list(whole.temperatures[0])
     assert float(ds.collision_frequency) == whole.collision_frequency[0]
     assert ds.attrs["n_collisions"] == whole.collisions
+
+
+def test_a_checkpoint_that_kept_the_scale_itself_is_continued(tmp_path):
+    """The version before kept the free-cooling scale and the physical time themselves
+    (they overflowed float64 in long runs); its checkpoint goes on with their logarithms."""
+    import math
+
+    from granmix.simulation import checkpoint
+
+    cooling = Model.hard_spheres(masses=[1.0], restitution=0.7, diameters=[1.0], density=1.0,
+                                 dimension=2)
+    settings = HardSphereSettings(n_particles=200, equilibrate=4.0, run=24.0, batches=6, seed=9)
+    run = HardSphereRun(cooling, settings)
+    chunks = run.chunks()
+    for _ in range(10):
+        next(chunks)
+    run.save(tmp_path / "ckpt")
+    meta, arrays = checkpoint.read(tmp_path / "ckpt")
+    scale = math.exp(meta.pop("log_scale"))
+    meta["scale"], meta["physical_time"] = scale, meta.pop("scaled_physical_time") * scale
+    checkpoint.write(tmp_path / "old", meta, arrays)
+    whole = HardSphereRun(cooling, settings).drive()
+    resumed = HardSphereRun.from_checkpoint(tmp_path / "old").drive()
+    assert _numbers(resumed)[:-1] == _numbers(whole)[:-1]
+    assert resumed.log_scale == pytest.approx(whole.log_scale, rel=1e-13)
+    assert resumed.physical_time == pytest.approx(whole.physical_time, rel=1e-13)

@@ -139,6 +139,25 @@ def test_free_cooling_is_scaled_and_keeps_the_physical_time():
     zeta0 = hcs_cooling_rate(one(0.8), 1.0)
     haff = 2 / zeta0 * (math.exp(result.log_scale) - 1)
     assert result.physical_time == pytest.approx(haff, rel=0.1)
+    assert result.log_physical_time == pytest.approx(math.log(result.physical_time), rel=1e-12)
+
+
+def test_a_long_free_cooling_run_keeps_its_time_and_scale_past_the_float64_range():
+    """At r = 0.2 the gas cools by e^{-2 log_scale} with log_scale past ln(1.8e308) = 709.8
+    in 5000 collisions per particle (0.17 each): the scale and the physical time are kept as logarithms
+    (no overflow, no warning), and Haff's t ~ (2 / zeta0) e^{log_scale} holds in logarithms."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = simulate_hard_spheres(one(0.2), HardSphereSettings(
+            n_particles=60, equilibrate=5, run=5000, sample_every=20, batches=10, seed=6))
+    assert result.log_scale > 750
+    assert result.physical_time == math.inf  # beyond float64; its logarithm is finite
+    zeta0 = hcs_cooling_rate(one(0.2), 1.0)
+    haff = math.log(2 / zeta0) + result.log_scale
+    assert result.log_physical_time == pytest.approx(haff, abs=0.2)
+    assert math.isfinite(result.temperatures[0][0]) and math.isfinite(result.sonine_a2[0][0])
 
 
 # --------------------------------------------------------------------------

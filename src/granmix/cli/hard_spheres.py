@@ -280,7 +280,7 @@ def run_summary(ds) -> dict[str, Any]:
     out["deviation"] = _deviations(out, theory)
     out["run"] = {key: _plain(ds.attrs[key]) for key in (
         "scheme", "seed", "n_particles", "collisions_equilibrate", "collisions_run_measured",
-        "physical_time", "n_collisions", "candidates", "violations", "acceptance_rate",
+        "physical_time", "log_physical_time", "n_collisions", "candidates", "violations", "acceptance_rate",
         "violation_rate", "bound_scheme", "bound_factor", "wall_time", "n_batches",
         "error_method", "frame", "complete") if key in ds.attrs}
     return out

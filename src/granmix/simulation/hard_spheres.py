@@ -91,6 +91,7 @@ from .rng import exponential, next_u64, normal_pair, seed_states, uniform
 #: benchmarks/study_violation_rate.py (about 1e-10 extrapolated, where 6 gave 3e-9 for a
 #: binary mixture)
 BATH_MARGIN = 7.0
+_LOG_FLOAT_MAX = math.log(np.finfo(float).max)
 _INV_2_52 = 2.0 ** -52
 
 __all__ = ["BOUND_SCHEME", "HardSphereInterrupted", "HardSphereResult", "HardSphereRun",
@@ -696,9 +697,9 @@ class HardSphereResult:
     ``moments`` the :math:`\\langle|\\mathbf v|^{2k}\\rangle`, k = 1..K (free cooling: of
     :math:`\\mathbf v/\\sqrt T`), and ``sonine`` :math:`a_2 .. a_K` (basis of order
     d/2 - 1), shapes (S, K) and (S, K - 1).
-    ``physical_time`` and ``log_scale``
-    (free cooling: simulated velocities are :math:`e^{\\rm log\\_scale}` times the
-    physical ones) give the physical cooling history. ``snapshots`` were measured
+    ``physical_time`` (inf past the float64 range), its logarithm ``log_physical_time``
+    and ``log_scale`` (free cooling: simulated velocities are :math:`e^{\\rm log\\_scale}`
+    times the physical ones) give the physical cooling history. ``snapshots`` were measured
     (``complete`` False: an interrupted run's estimates so far).
     """
 
@@ -713,6 +714,7 @@ class HardSphereResult:
     collisions: int
     violations: int
     physical_time: float
+    log_physical_time: float
     log_scale: float
     extra: dict = field(default_factory=dict)
     moments: tuple | None = None
@@ -797,8 +799,8 @@ class HardSphereRun:
     ARRAYS = ("v", "tlast", "w", "clock", "counters", "cooling", "frame", "bound_speed", "rng",
               "sums", "rates", "hist_c", "hist_speed", "c_scale")
     #: the scalars of a checkpoint (its ``meta``, with the model and the settings)
-    SCALARS = ("phase", "done_eq", "snapshots_done", "t_eq0", "nu", "dt_chunk", "scale",
-               "physical_time", "wall_time")
+    SCALARS = ("phase", "done_eq", "snapshots_done", "t_eq0", "nu", "dt_chunk", "log_scale",
+               "scaled_physical_time", "wall_time")
 
     def __init__(self, model: Model, settings: HardSphereSettings, *, fresh: bool = True):
         if not isinstance(model, Model) or not model.is_hard_spheres:
@@ -819,8 +821,11 @@ class HardSphereRun:
         self.t_eq0 = 0.0
         self.nu = math.nan
         self.dt_chunk = math.nan
-        self.scale = 1.0  # v_sim = scale * v_physical
-        self.physical_time = 0.0
+        # v_sim = e^log_scale v_physical; the physical time is kept in units of the current
+        # scale, t_physical = scaled_physical_time e^log_scale, so that neither overflows
+        # (in free cooling both grow as e^log_scale, past float64 in long runs)
+        self.log_scale = 0.0
+        self.scaled_physical_time = 0.0
         self.wall_time = 0.0
         self.sums = np.zeros((self.n_snapshots, len(st.masses), self.K))
         # collisions, int sqrt(T) dt (driven: the time), and in free cooling the sum of
@@ -889,7 +894,8 @@ class HardSphereRun:
             temperature = 2 * self.cooling[0] / (st.n * st.d)
             factor = math.sqrt(self.settings.initial_temperature / temperature)
             inverse_temperature = 1.0 / temperature
-            self.scale *= factor
+            self.log_scale += math.log(factor)
+            self.scaled_physical_time /= factor
         # about the centre of mass where it moves freely (white noise random-walks it; free
         # cooling conserves it), about rest where the friction holds it (as the Maxwell driver)
         u = np.zeros(st.d) if st.has_friction else self.frame
@@ -917,8 +923,8 @@ class HardSphereRun:
                           st.has_friction, self.frame, self.bound_speed, self.rng, self.clock,
                           self.counters, self.cooling, t_end, max_collisions,
                           self.settings.bound_factor)
-        # v_sim = scale v_physical: the simulated gas runs `scale` times faster
-        self.physical_time += (self.clock[0] - t0) * self.scale
+        # v_sim = e^log_scale v_physical: the simulated gas runs e^log_scale times faster
+        self.scaled_physical_time += self.clock[0] - t0
         return done
 
     def _equilibrate_chunk(self) -> None:
@@ -977,6 +983,22 @@ class HardSphereRun:
         """Collisions per particle before measuring."""
         return 2 * self.target_eq / self.st.n
 
+    @property
+    def log_physical_time(self) -> float:
+        """:math:`\\ln t` of the physical time since the start (-inf at the start)."""
+        if self.scaled_physical_time <= 0.0:
+            return -math.inf
+        return math.log(self.scaled_physical_time) + self.log_scale
+
+    @property
+    def physical_time(self) -> float:
+        """The physical time since the start (inf past the float64 range, where only
+        :attr:`log_physical_time` holds it)."""
+        if self.log_scale == 0.0:  # driven: no rescaling, the simulated time itself
+            return self.scaled_physical_time
+        log_time = self.log_physical_time
+        return math.exp(log_time) if log_time < _LOG_FLOAT_MAX else math.inf
+
     # ---- checkpoints ---------------------------------------------------------
     def save(self, path) -> Path:
         """Write a checkpoint of the whole run (atomically, checksummed)."""
@@ -1033,6 +1055,9 @@ class HardSphereRun:
                 if name not in ("v", "tlast"):
                     setattr(run, name, np.array(value))
             run.state = packed_state(arrays["v"], arrays["tlast"])
+            if "scale" in meta and "log_scale" not in meta:  # an earlier version's scalars
+                meta["log_scale"] = math.log(meta["scale"])
+                meta["scaled_physical_time"] = meta["physical_time"] / meta["scale"]
             for name in cls.SCALARS:
                 setattr(run, name, meta[name])
         except KeyError as error:
@@ -1098,7 +1123,7 @@ class HardSphereRun:
             cooling_rate=(float(zeta_est[0]), float(zeta_est[1])) if zeta_est else None,
             candidates=int(self.counters[0]), collisions=int(self.counters[1]),
             violations=int(self.counters[2]), physical_time=self.physical_time,
-            log_scale=math.log(self.scale),
+            log_physical_time=self.log_physical_time, log_scale=self.log_scale,
             extra={"bound_speed": self.bound_speed.copy(), "counts": st.counts.copy(),
                    "bound_scheme": BOUND_SCHEME,
                    "equilibrate_collisions": self.equilibration_length,

@@ -502,7 +502,8 @@ def hard_sphere_dataset(result):
         ``bound_factor``, ``candidates``, ``n_collisions``, ``violations``,
         ``acceptance_rate`` (collisions per candidate), ``violation_rate`` (violations per
         collision), durations in collisions per particle (``collisions_equilibrate``,
-        ``collisions_run_measured``, ``sample_every``), ``physical_time`` and
+        ``collisions_run_measured``, ``sample_every``), ``physical_time`` (inf past the
+        float64 range), ``log_physical_time`` (its natural logarithm, finite) and
         ``log_velocity_scale`` (free cooling: simulated velocities are
         e^log_velocity_scale times the physical ones), ``snapshots``, and as in a Maxwell
         run ``model``, ``settings`` (JSON), ``seed``, ``scheme``, ``n_particles``,
@@ -605,6 +606,7 @@ def hard_sphere_dataset(result):
         "durations_unit": "collisions per particle",
         "snapshots": int(result.snapshots),
         "physical_time": float(result.physical_time),
+        "log_physical_time": float(result.log_physical_time),
         "log_velocity_scale": float(result.log_scale),
         "bound_scheme": extra["bound_scheme"],
         "bound_factor": float(s.bound_factor),
