@@ -1,6 +1,7 @@
 """Speed of the exact hard-sphere DSMC against a numpy no-time-counter DSMC (not a test).
 
-Run:  python benchmarks/bench_hard_spheres.py [--n 1e5] [--repeat 3] [--bias]
+Run:  python benchmarks/bench_hard_spheres.py [--n 1e5] [--repeat 3] [--bias] [--dt 0.02]
+      [--out FILE [--force] | --no-write]
 
 Work is counted in accepted (pair) collisions per CPU second of the one thread
 that runs it (``time.thread_time``, robust to the other jobs on the shared
@@ -24,7 +25,9 @@ Its time step biases the steady temperature (Lie splitting of bath and
 collisions: O(dt)). ``--bias`` measures the bias against the exact DSMC's T
 (no time step; its own error bar stated) at N = 1e4 for several dt, so that
 the speed comparison is made at a dt whose bias is below 0.3 %.
-The tables go to benchmarks/results/hard_spheres.md.
+The tables go to ``--out`` (default benchmarks/results/hard_spheres.md); an existing
+file is refused before any timing unless ``--force`` (that file keeps the hand-written
+history of earlier versions: write a new one and merge by hand).
 """
 
 from __future__ import annotations
@@ -42,6 +45,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from granmix.errors import OutputError
+from granmix.io import atomic_write_text, check_output_path
 from granmix.model import Model, hemisphere_moment
 from granmix.simulation.hard_spheres import HardSphereSettings, simulate_hard_spheres
 from granmix.simulation.rng import exponential, seed_states, uniform
@@ -290,8 +295,15 @@ def main() -> None:
     parser.add_argument("--bias", action="store_true", help="measure the NTC's dt bias")
     parser.add_argument("--dt", type=float, default=None,
                         help="the NTC step for the speed comparison, in 1/nu")
-    parser.add_argument("--no-write", action="store_true")
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--force", action="store_true", help="replace an existing --out")
+    parser.add_argument("--no-write", action="store_true", help="print the tables only")
     args = parser.parse_args()
+    if not args.no_write:
+        try:
+            check_output_path(args.out, force=args.force)
+        except OutputError as error:
+            parser.exit(2, f"bench_hard_spheres.py: {error}\n")
     n = int(args.n)
     # compile (or load from the cache) first
     for _, species, bath in CASES:
@@ -344,8 +356,7 @@ def main() -> None:
     text = render(exact, ntc, bias, args, loads, straightforward, sparse)
     print(text)
     if not args.no_write:
-        RESULTS.parent.mkdir(parents=True, exist_ok=True)
-        RESULTS.write_text(text)
+        atomic_write_text(args.out, text, force=args.force)
 
 
 def render(exact, ntc, bias, args, loads, straightforward=(), sparse=()) -> str:
