@@ -324,6 +324,13 @@ def test_a_signal_saves_the_checkpoint_and_what_was_measured(tmp_path):
     checkpoint.write(tmp_path / "old", meta, arrays)
     with pytest.raises(CheckpointError, match="one random stream"):
         HardSphereRun.from_checkpoint(tmp_path / "old")
+    # a checkpoint of the version whose histograms had no batches
+    meta, arrays = checkpoint.read(tmp_path / "ckpt")
+    arrays["hist_c"], arrays["hist_speed"] = (arrays[k].sum(axis=0) for k in ("hist_c",
+                                                                             "hist_speed"))
+    checkpoint.write(tmp_path / "unbatched", meta, arrays)
+    with pytest.raises(CheckpointError, match="not kept per batch"):
+        HardSphereRun.from_checkpoint(tmp_path / "unbatched")
     assert _numbers(HardSphereRun.from_checkpoint(tmp_path / "ckpt").drive()) == \
         _numbers(HardSphereRun(MODEL, SETTINGS).drive())
 

@@ -11,9 +11,20 @@ from scipy import special
 from granmix import Model
 from granmix.simulation.hard_spheres import HardSphereRun, HardSphereSettings
 
-#: Poisson errors leave out the correlation of successive snapshots (one collision per
-#: particle apart): measured chi^2 per bin 1.2-1.7 here, so every bin within 5 of them
-WITHIN = 5.0
+#: the errors are batch means over 20 batches, so a bin's z is about Student's t with 19
+#: degrees of freedom: |z| > 6 has probability 9e-6 (0.002 over a run's 200 or so bins)
+WITHIN = 6.0
+#: the mean z^2 over all of a run's bins (about 19/17 = 1.12 for t with 19 degrees; one
+#: histogram's bins are correlated, so only the pool is tested): 0.90-1.28 measured over
+#: seeds 3-12 in d = 2 and 3, against 1.60-2.33 with Poisson errors, which leave out the
+#: correlation of successive snapshots
+MEAN_Z2 = 1.45
+#: the batch-means errors over the Poisson errors (rms over the bins with 100 counts or
+#: more): 1.26-1.35 for the light species, 1.45-1.52 for the heavy one (seeds 3-5, d = 2, 3)
+POISSON_TOO_SMALL = (1.15, 1.7)
+#: bins the exact law fills with fewer samples are left out of the z's: there an error
+#: estimated from the counts is not Gaussian (1 sample seen where 7.6 are expected: z = -6.6)
+MIN_EXPECTED = 100
 
 
 def elastic_mixture(d: int) -> Model:
@@ -38,13 +49,17 @@ def maxwellian_bins(edges, rho, d, speed: bool):
 
 
 # d = 1 is left out of the comparison: elastic rods of one species only exchange their
-# velocities, so the velocities of a snapshot persist through many snapshots and the
-# Poisson errors of the histogram are far too small (its normalisation is tested below)
+# velocities, so the velocities of a snapshot persist through the whole run and no batch
+# of snapshots is independent of another (its normalisation is tested below)
 @pytest.mark.parametrize("d", [2, 3])
 def test_an_elastic_mixture_histograms_are_the_maxwellian_at_its_temperatures(d):
-    ds = HardSphereRun(elastic_mixture(d), settings()).drive().dataset()
+    """Every bin within 6 of its batch-means error and the mean z^2 below 1.45 (400
+    snapshots in 20 batches: a batch spans many times the snapshots' correlation, which the
+    heavy species' persistent velocities make several collisions per particle long)."""
+    ds = HardSphereRun(elastic_mixture(d), settings(run=400.0, batches=20)).drive().dataset()
     c_edges = np.linspace(-3.0, 3.0, 61)
     names = ["c"] + (["speed"] if d > 1 else [])
+    z_all = []
     assert ("histogram_speed" in ds) == (d > 1)
     for a in range(2):
         rho = float(ds.c_scale[a]) / math.sqrt(2 * float(ds.temperature[a]) / float(ds.mass[a]))
@@ -55,11 +70,19 @@ def test_an_elastic_mixture_histograms_are_the_maxwellian_at_its_temperatures(d)
             # normalised over every sample: the range [-3, 3] holds all but ~1e-4 of them
             assert float(np.sum(density * np.diff(edges))) == pytest.approx(1, abs=2e-3)
             exact = maxwellian_bins(edges, rho, d, name == "speed")
-            seen = error > 0
+            count = ds[f"histogram_{name}_count"].values[a]
+            samples = count.sum() / np.sum(density * np.diff(edges))
+            seen = exact * np.diff(edges) * samples >= MIN_EXPECTED
             z = (density[seen] - exact[seen]) / error[seen]
             assert np.abs(z).max() < WITHIN, (name, a, z)
+            z_all.extend(z)
+            busy = count >= 100
+            poisson = np.sqrt(count[busy]) * density[busy] / count[busy]
+            ratio = math.sqrt(np.mean((error[busy] / poisson) ** 2))
+            assert POISSON_TOO_SMALL[0] < ratio < POISSON_TOO_SMALL[1], (name, a, ratio)
         # the scale: sqrt(2 T_a / m_a) of the first measured snapshot, near the run's mean
         assert rho == pytest.approx(1, abs=0.03)
+    assert np.mean(np.square(z_all)) < MEAN_Z2
 
 
 def test_the_histograms_resume_bit_identical_and_change_no_other_number(tmp_path):
@@ -95,3 +118,31 @@ def test_rods_have_a_histogram_of_c_and_none_of_the_speed():
         assert float(np.sum(ds.histogram_c.values[a] * widths)) == pytest.approx(1, abs=2e-3)
         assert int(ds.histogram_c_count.values[a].sum()) <= int(ds.attrs["species_counts"][a]) \
             * int(ds.attrs["snapshots"])
+
+
+def test_merged_bins_keep_batch_means_errors():
+    """The plot's merged bins (granmix.simulation.run_file.merged_histogram): unmerged, the
+    run file's densities and errors; merged in pairs, the density is the pair's mean and the
+    error the jackknife of the pair's batch counts, between the Poisson error and twice it."""
+    from granmix.simulation.run_file import merged_histogram
+
+    ds = HardSphereRun(elastic_mixture(3), settings(run=60.0, batches=6)).drive().dataset()
+    for a in range(2):
+        counts = ds.histogram_speed_count.values[a]
+        per_count = float(ds.histogram_speed.values[a][counts > 0][0]
+                          / counts[counts > 0][0])
+        batches = ds.histogram_speed_batch_count.values[:, a]
+        snapshots = ds.histogram_batch_snapshots.values
+        bins = len(counts)
+        density, error = merged_histogram(counts, per_count, np.arange(bins), bins, batches,
+                                          snapshots)
+        assert density == pytest.approx(ds.histogram_speed.values[a], rel=1e-12)
+        assert error == pytest.approx(ds.histogram_speed_error.values[a], rel=1e-9, abs=1e-15)
+        pairs, pair_error = merged_histogram(counts, per_count, np.arange(0, bins, 2), bins,
+                                             batches, snapshots)
+        assert pairs == pytest.approx(0.5 * (density[0::2] + density[1::2]), rel=1e-12)
+        poisson = merged_histogram(counts, per_count, np.arange(0, bins, 2), bins)[1]
+        busy = counts[0::2] + counts[1::2] > 1000
+        assert np.all(pair_error[busy] > 0.5 * poisson[busy])
+        assert np.all(pair_error[busy] < 3 * poisson[busy])
+        assert np.sum(ds.histogram_batch_snapshots.values) == 60

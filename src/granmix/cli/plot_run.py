@@ -177,8 +177,8 @@ def hard_sphere_distribution_data(dataset) -> dict:
 
     Per species the measured density of :math:`|\mathbf c|` (``histogram_speed``; d = 1:
     of :math:`|c|`, the two sides of ``histogram_c`` folded), neighbouring bins merged to
-    at most :data:`DRAWN_BINS`, with its Poisson errors, beside the Maxwellian
-    :math:`\frac{2}{\Gamma(d/2)}s^{d-1}e^{-s^2}` and the first Sonine approximation, that
+    at most :data:`DRAWN_BINS`, with batch-means errors (Poisson in earlier files), beside
+    the Maxwellian :math:`\frac{2}{\Gamma(d/2)}s^{d-1}e^{-s^2}` and the first Sonine approximation, that
     density times :math:`1 + a_2 S_2(s^2)`, :math:`S_2(x) = x^2/2 - (d+2)x/2 + d(d+2)/8`,
     with the theory's :math:`a_2`, both at the run's measured :math:`T_a`
     (:math:`s = \rho|\mathbf c|`, :math:`\rho = c_a/\sqrt{2T_a/m_a}`, ``c_scale`` :math:`c_a`).
@@ -186,7 +186,7 @@ def hard_sphere_distribution_data(dataset) -> dict:
     from math import gamma
 
     from ..errors import ParameterError
-    from ..simulation.run_file import model_of
+    from ..simulation.run_file import merged_histogram, model_of
     from ..theory import hard_spheres as hs
 
     model = model_of(dataset).as_float()
@@ -198,16 +198,21 @@ def hard_sphere_distribution_data(dataset) -> dict:
         a2 = None
     name = "histogram_speed" if d > 1 else "histogram_c"
     raw = np.asarray(dataset[f"{name}_count"].values, dtype=float)
+    batched = f"{name}_batch_count" in dataset  # batch-means errors (earlier files: Poisson)
+    raw_batches = (np.asarray(dataset[f"{name}_batch_count"].values, dtype=float) if batched
+                   else None)
     with np.errstate(invalid="ignore", divide="ignore"):  # 1 / (samples x bin width)
         scales = np.nanmean(np.where(raw > 0, dataset[name].values / raw, np.nan), axis=1)
     if d > 1:
         centres = np.asarray(dataset["speed"].values, dtype=float)
-        counts = raw
+        counts, batch_counts = raw, raw_batches
     else:  # |c| from both sides of c (a bin about c = 0, with an odd number, left out)
         c = np.asarray(dataset["c"].values, dtype=float)
         positive = np.nonzero(c > 0)[0]
         centres = c[positive]
         counts = raw[:, positive] + raw[:, len(c) - 1 - positive]
+        batch_counts = (raw_batches[..., positive] + raw_batches[..., len(c) - 1 - positive]
+                        if batched else None)
     width = centres[1] - centres[0]
     lines, points = [], []
     colors = ("#1f5fa8", "#c0392b", "#2e8b57", "#8e44ad")
@@ -219,8 +224,10 @@ def hard_sphere_distribution_data(dataset) -> dict:
         sizes = np.diff(np.append(starts, last))
         merged = np.add.reduceat(counts[a][:last], starts)
         x = centres[0] - width / 2 + (starts + sizes / 2) * width
-        y = merged * scale / sizes
-        error = np.sqrt(merged) * scale / sizes
+        y, error = merged_histogram(
+            counts[a], scale, starts, last,
+            batch_counts[:, a] if batched else None,
+            dataset["histogram_batch_snapshots"].values if batched else None)
         keep = merged > 0
         t = float(dataset["temperature"].values[a])
         rho = float(dataset["c_scale"].values[a]) / np.sqrt(2 * t / float(model.masses[a]))

@@ -831,8 +831,10 @@ class HardSphereRun:
         # collisions, int sqrt(T) dt (driven: the time), and in free cooling the sum of
         # loss / (E sqrt T) and the time
         self.rates = np.zeros((self.n_snapshots, 1, 4))
-        # the snapshots' histograms of c and |c| (counted by _end_of_chunk)
-        self.hist_c = np.zeros((len(st.masses), settings.histogram_bins), dtype=np.int64)
+        # the snapshots' histograms of c and |c| (counted by _end_of_chunk), one per batch of
+        # snapshots (the batches of the whole run's moments), for batch-means errors
+        self.hist_c = np.zeros((settings.batches, len(st.masses), settings.histogram_bins),
+                               dtype=np.int64)
         self.hist_speed = np.zeros_like(self.hist_c)
         self.c_scale = np.zeros(len(st.masses))
         if not fresh:
@@ -900,6 +902,7 @@ class HardSphereRun:
         # cooling conserves it), about rest where the friction holds it (as the Maxwell driver)
         u = np.zeros(st.d) if st.has_friction else self.frame
         c_inv = self.c_scale
+        batch = self.histogram_batch(k)
         centre = np.empty(st.d)
         if measure:
             if k == 0:  # the first measured snapshot sets the histograms' scale
@@ -907,13 +910,22 @@ class HardSphereRun:
             c_inv = 1.0 / (math.sqrt(temperature) * self.c_scale)
         energy = _end_of_chunk(self.state, st.bounds, st.particle_mass, self.frame, u, factor,
                                inverse_temperature, measure, self.sums[k if measure else 0],
-                               c_inv, float(self.settings.histogram_c_max), self.hist_c,
-                               self.hist_speed, self.w, centre)
+                               c_inv, float(self.settings.histogram_c_max),
+                               self.hist_c[batch], self.hist_speed[batch], self.w, centre)
         if st.cooling:
             self.cooling[0] = energy
             # the frame follows the centre of mass: kept only to rounding by the collisions,
             # and each rescaling about a frame off it would multiply the offset
             self.frame[:] = centre
+
+    def histogram_batch(self, snapshot: int) -> int:
+        """The batch whose histograms count ``snapshot``: its batch in
+        ``np.array_split(np.arange(n_snapshots), batches)``, the batches of a complete
+        run's moments."""
+        size, larger = divmod(self.n_snapshots, self.settings.batches)
+        if snapshot < larger * (size + 1):
+            return snapshot // (size + 1)
+        return larger + (snapshot - larger * (size + 1)) // size
 
     def _events(self, t_end, max_collisions) -> int:
         st = self.st
@@ -1038,6 +1050,10 @@ class HardSphereRun:
                     + ", ".join(f"{k} = {saved_settings.identity()[k]!r}" for k in diff) + ")")
             saved_settings = dataclasses.replace(saved_settings,
                                                  checkpoint_every=settings.checkpoint_every)
+        if arrays.get("hist_c", np.empty((0, 0, 0))).ndim == 2:
+            raise CheckpointError(f"{path}: a checkpoint of an earlier granmix, whose hard-sphere "
+                                  "histograms were not kept per batch; this version cannot "
+                                  "continue it (start the run again)")
         if "w" not in arrays and arrays.get("rng", np.empty(0)).shape == (4,):
             raise CheckpointError(f"{path}: a checkpoint of an earlier granmix, whose hard-sphere "
                                   "runs drew from one random stream; this version cannot "
@@ -1135,7 +1151,11 @@ class HardSphereRun:
                                    if per_collision else None),
             snapshots=snapshots, n_batches=n_batches, complete=self.done,
             wall_time=self.wall_time, frame=u_frame,
-            histograms={"c": self.hist_c.copy(), "speed": self.hist_speed.copy(),
+            histograms={"c": self.hist_c.sum(axis=0), "speed": self.hist_speed.sum(axis=0),
+                        "c_batches": self.hist_c.copy(), "speed_batches": self.hist_speed.copy(),
+                        "batch_snapshots": np.bincount(
+                            [self.histogram_batch(j) for j in range(snapshots)],
+                            minlength=settings.batches),
                         "c_scale": self.c_scale.copy()},
         )
 

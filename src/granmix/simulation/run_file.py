@@ -79,6 +79,7 @@ from .estimators import (
     batch_totals,
     check_batches,
     error_effective_samples,
+    jackknife,
     stationary_estimates,
     with_replica_errors,
 )
@@ -492,7 +493,8 @@ def hard_sphere_dataset(result):
         ``diameter`` (S; length), ``bound_speed`` (S; velocity, the thinning's bounds at
         the end); the snapshots' histograms as a Maxwell run's, ``histogram_c`` (S, c: every
         component of c) and, for d > 1, ``histogram_speed`` (S, speed: ``|c|``), with ``_error``
-        (Poisson) and ``_count``, and ``c_scale`` (S; velocity; attribute ``c_definition``); driven: ``collision_frequency`` (1/time); free cooling:
+        (batch means: jackknife over the batches of snapshots), ``_count`` and
+        ``_batch_count`` (histogram_batch, S, bins: the counts of each batch), and ``c_scale`` (S; velocity; attribute ``c_definition``); driven: ``collision_frequency`` (1/time); free cooling:
         ``cooling_rate`` (:math:`\\zeta/\\nu`: :math:`\\Lambda\\tau_c` with :math:`\\tau_c = 1/\\nu`
         the measured mean time between collisions of a particle),
         ``reduced_cooling_rate`` :math:`\\zeta/(n\\chi\\sqrt{T_g})` and
@@ -541,24 +543,35 @@ def hard_sphere_dataset(result):
     coords_extra = {}
     if result.histograms is not None and result.snapshots:
         # the snapshots' histograms: densities over all samples (in and out of range), with
-        # Poisson errors (as a Maxwell run's; successive snapshots are correlated)
-        counts = np.asarray(result.extra["counts"], dtype=float) * result.snapshots
+        # batch-means errors (successive snapshots are correlated: Poisson errors would be
+        # too small, by 1.3-1.5 for an elastic mixture of masses 1 and 4)
+        hist = result.histograms
+        filled = np.asarray(hist["batch_snapshots"]) > 0
+        samples = (np.asarray(hist["batch_snapshots"], dtype=float)[filled, None]
+                   * np.asarray(result.extra["counts"], dtype=float)[None])  # (batch, S)
         bins = s.histogram_bins
         c_edges = np.linspace(-s.histogram_c_max, s.histogram_c_max, bins + 1)
-        hist_c = np.asarray(result.histograms["c"])
-        norm = 1.0 / (m.dimension * counts[:, None] * np.diff(c_edges)[None])
-        data["histogram_c"] = (("species", "c"), hist_c * norm)
-        data["histogram_c_error"] = (("species", "c"), np.sqrt(hist_c) * norm)
-        data["histogram_c_count"] = (("species", "c"), hist_c)
-        data["c_scale"] = (("species",), np.asarray(result.histograms["c_scale"], dtype=float))
+        density, error = _histogram_density(np.asarray(hist["c_batches"])[filled],
+                                             m.dimension * samples, np.diff(c_edges))
+        data["histogram_c"] = (("species", "c"), density)
+        data["histogram_c_error"] = (("species", "c"), error)
+        data["histogram_c_count"] = (("species", "c"), np.asarray(hist["c"]))
+        data["histogram_c_batch_count"] = (("histogram_batch", "species", "c"),
+                                           np.asarray(hist["c_batches"])[filled])
+        data["c_scale"] = (("species",), np.asarray(hist["c_scale"], dtype=float))
+        data["histogram_batch_snapshots"] = (("histogram_batch",),
+                                             np.asarray(hist["batch_snapshots"])[filled])
+        coords_extra["histogram_batch"] = np.nonzero(filled)[0] + 1
         coords_extra["c"] = 0.5 * (c_edges[1:] + c_edges[:-1])
         if m.dimension > 1:
             s_edges = np.linspace(0.0, s.histogram_c_max, bins + 1)
-            hist_s = np.asarray(result.histograms["speed"])
-            norm = 1.0 / (counts[:, None] * np.diff(s_edges)[None])
-            data["histogram_speed"] = (("species", "speed"), hist_s * norm)
-            data["histogram_speed_error"] = (("species", "speed"), np.sqrt(hist_s) * norm)
-            data["histogram_speed_count"] = (("species", "speed"), hist_s)
+            density, error = _histogram_density(np.asarray(hist["speed_batches"])[filled],
+                                                samples, np.diff(s_edges))
+            data["histogram_speed"] = (("species", "speed"), density)
+            data["histogram_speed_error"] = (("species", "speed"), error)
+            data["histogram_speed_count"] = (("species", "speed"), np.asarray(hist["speed"]))
+            data["histogram_speed_batch_count"] = (("histogram_batch", "species", "speed"),
+                                                   np.asarray(hist["speed_batches"])[filled])
             coords_extra["speed"] = 0.5 * (s_edges[1:] + s_edges[:-1])
     if result.temperature_ratio is not None:
         data["temperature_ratio"] = ((), float(result.temperature_ratio[0]))
@@ -633,6 +646,43 @@ def hard_sphere_dataset(result):
     if m.bath.friction > 0:
         attrs["bath_temperature"] = float(m.bath_temperature)
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def merged_histogram(counts, per_count, starts, stop, batch_counts=None, batch_snapshots=None):
+    """The density of a histogram over merged bins ``[starts[k], starts[k + 1])`` (the last
+    up to ``stop``), with batch-means errors (the jackknife over the batches of snapshots of
+    a hard-sphere run) or, without ``batch_counts``, Poisson errors.
+
+    ``counts`` (bins,) the counts, ``per_count`` the density of one count in one bin
+    (1 / (samples x bin width)); ``batch_counts`` (B, bins) the counts of each batch and
+    ``batch_snapshots`` (B,) its snapshots. Returns (density, error) per merged bin.
+    """
+    starts = np.asarray(starts)
+    scale = per_count / np.diff(np.append(starts, stop))
+    merged = np.add.reduceat(np.asarray(counts, dtype=float)[:stop], starts)
+    if batch_counts is None:
+        return merged * scale, np.sqrt(merged) * scale
+    # each batch's samples as its share of the run's, so that the pooled density is the same
+    share = np.asarray(batch_snapshots, dtype=float)[:, None] / np.sum(batch_snapshots)
+    merged_batches = np.add.reduceat(np.asarray(batch_counts, dtype=float)[:, :stop], starts,
+                                     axis=1)[:, None, :]
+    density, error = _histogram_density(merged_batches, share, 1.0 / scale)
+    return density[0], error[0]
+
+
+def _histogram_density(batch_counts, batch_samples, widths):
+    """Densities ``sum_b h_b / (sum_b n_b * width)`` of histograms counted per batch, and
+    their delete-one-batch jackknife errors (NaN with fewer than two batches).
+
+    ``batch_counts`` (B, S, bins), ``batch_samples`` (B, S) the samples of each batch
+    (each counted once per bin it falls in), ``widths`` (bins,).
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        density, error = jackknife(lambda h, n: h / n[..., None] / widths,
+                                   batch_counts.astype(float), batch_samples)
+    if batch_counts.shape[0] < 2:
+        error = np.full_like(density, np.nan)
+    return density, error
 
 
 def is_hard_sphere_run(dataset) -> bool:
