@@ -45,14 +45,13 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from granmix.errors import OutputError
-from granmix.io import atomic_write_text, check_output_path
 from granmix.model import Model, hemisphere_moment
 from granmix.simulation.hard_spheres import HardSphereSettings, simulate_hard_spheres
 from granmix.simulation.rng import exponential, seed_states, uniform
 
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_dimensions import pair_rate  # noqa: E402  (the d = 1 Maxwell baseline)
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "hard_spheres.md"
 _clock = time.thread_time
@@ -295,15 +294,9 @@ def main() -> None:
     parser.add_argument("--bias", action="store_true", help="measure the NTC's dt bias")
     parser.add_argument("--dt", type=float, default=None,
                         help="the NTC step for the speed comparison, in 1/nu")
-    parser.add_argument("--out", type=Path, default=RESULTS)
-    parser.add_argument("--force", action="store_true", help="replace an existing --out")
-    parser.add_argument("--no-write", action="store_true", help="print the tables only")
+    add_arguments(parser, RESULTS)
     args = parser.parse_args()
-    if not args.no_write:
-        try:
-            check_output_path(args.out, force=args.force)
-        except OutputError as error:
-            parser.exit(2, f"bench_hard_spheres.py: {error}\n")
+    check_before_timing(parser, args)
     n = int(args.n)
     # compile (or load from the cache) first
     for _, species, bath in CASES:
@@ -355,8 +348,7 @@ def main() -> None:
             ntc[label] = runs
     text = render(exact, ntc, bias, args, loads, straightforward, sparse)
     print(text)
-    if not args.no_write:
-        atomic_write_text(args.out, text, force=args.force)
+    write_results(parser, args, text)
 
 
 def render(exact, ntc, bias, args, loads, straightforward=(), sparse=()) -> str:
