@@ -1,6 +1,7 @@
 """Speed of the exact scheme with d-vector velocities and in free cooling (not a test).
 
-Run:  python benchmarks/bench_dimensions.py [--sizes 1e5,1e7] [--repeat 3] [--out FILE]
+Run:  python benchmarks/bench_dimensions.py [--sizes 1e5,1e7] [--repeat 3]
+      [--out FILE [--force] | --no-write]
 
 Work is counted in pair collisions per CPU second of the one thread that
 runs it (``time.thread_time``, robust to other jobs on the cores), for the
@@ -13,9 +14,11 @@ mixture; the d-dimensional and freely cooling runs use
 The mixture: the paper's (m = (1, 0.5), r = 0.5, p = 0.5, tau_c = 25) with
 its bath (friction, "driven"), or none ("cooling"). Targets: d = 3 driven,
 measuring, >= 15 M pair collisions/s at N = 1e5 (>= 10 M at 1e7); free
-cooling as fast as driven. The table goes to ``--out`` (default
-benchmarks/results/dimensions.md); sizes of 1e6 and more are timed once
-(``--large-repeat``), each from a fresh state.
+cooling as fast as driven. Sizes of 1e6 and more are timed once
+(``--large-repeat``), each from a fresh state. The table goes to ``--out``
+(default benchmarks/results/dimensions.md); an existing file is refused before
+any timing unless ``--force`` (that file keeps the hand-written history of
+earlier versions: write a new one and merge by hand).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import argparse
 import datetime
 import os
 import platform
+import sys
 import time
 from pathlib import Path
 
@@ -32,6 +36,9 @@ import numpy as np
 from granmix.model import Bath, Mixture, Model
 from granmix.paper import FIGDISTRIB_MODEL
 from granmix.simulation import Run, SimulationSettings
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "dimensions.md"
 _clock = time.thread_time
@@ -79,8 +86,9 @@ def main() -> None:
                         help="timed runs per case at N >= 1e6 (the best is kept)")
     parser.add_argument("--collisions", type=float, default=2e7,
                         help="pair collisions per timed run")
-    parser.add_argument("--out", type=Path, default=RESULTS)
+    add_arguments(parser, RESULTS)
     args = parser.parse_args()
+    check_before_timing(parser, args)
     sizes = [int(float(x)) for x in args.sizes.split(",")]
     for _, d, cooling, measure in CASES:  # compile (or load from the cache) first
         pair_rate(1000, d, cooling, measure, 1e4)
@@ -96,9 +104,9 @@ def main() -> None:
         for label in rates:
             print(f"N = {n:.0e} {label}: {rates[label]:.1f} M pair collisions/s", flush=True)
         rows.append((n, rates))
-    args.out.parent.mkdir(exist_ok=True)
-    args.out.write_text(render(rows, args))
-    print(args.out.read_text())
+    text = render(rows, args)
+    print(text)
+    write_results(parser, args, text)
 
 
 def render(rows, args) -> str:
