@@ -15,7 +15,7 @@ from pathlib import Path
 from granmix.errors import OutputError
 from granmix.io import atomic_write_text, check_output_path
 
-RESULTS = Path(__file__).parent / "results"
+RESULTS_DIR = Path(__file__).parent / "results"
 
 
 def add_arguments(parser: argparse.ArgumentParser, default: Path,
@@ -60,6 +60,6 @@ def write_results(parser: argparse.ArgumentParser, args: argparse.Namespace, tex
 
 def _shown(path: Path) -> str:
     try:
-        return str(path.relative_to(RESULTS.parent.parent))
+        return str(path.relative_to(RESULTS_DIR.parent.parent))
     except ValueError:
         return str(path)
