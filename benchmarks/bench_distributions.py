@@ -7,14 +7,20 @@ Fourier integral on the same 2000 velocities,
 P(v) = pi^-1 int_0^K cos(kv) P^(k) dk (trapezoid, 2^14 nodes up to where
 |P^| < 1e-16). The baseline is fast but loses the tail to cancellation: its
 absolute error is ~1e-17, so its relative error is O(1) once P/P(0) < ~1e-15 and
-it goes negative. Run with ``python benchmarks/bench_distributions.py``; the
-table goes to ``benchmarks/results/distributions.md``.
+it goes negative.
+
+Run:  python benchmarks/bench_distributions.py [--out FILE [--force] | --no-write]
+
+The table goes to ``--out`` (default benchmarks/results/distributions.md); an
+existing file is refused before any timing unless ``--force``.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import platform
+import sys
 import time
 from datetime import datetime, timezone
 from fractions import Fraction as F
@@ -25,6 +31,10 @@ import numpy as np
 from granmix import Model
 from granmix.theory import characteristic, distributions, tails
 from granmix.theory.characteristic import characteristic_function
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import (  # noqa: E402
+    RESULTS_DIR, add_arguments, check_before_timing, write_results)
 
 MODELS = {
     "paper figdistrib (Gamma = 1/200)": Model.binary(
@@ -75,6 +85,10 @@ def timed(function):
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(parser, RESULTS_DIR / "distributions.md")
+    args = parser.parse_args()
+    check_before_timing(parser, args)
     # compile the numba kernels outside the timings
     distributions.stationary_distribution(MODELS["paper figdistrib (Gamma = 1/200)"], [0.0])
     lines = [
@@ -126,9 +140,9 @@ def main() -> None:
         "P/P(0) > 1e-16, 1e-10 at the grid floor 1e-24). The row with r = 4/5 took 34 velocity-space "
         "iterations (slow energy-exchange mode, factor ~0.8 per step), now 16.",
     ]
-    out = Path(__file__).parent / "results" / "distributions.md"
-    out.write_text("# Exact distributions: speed and tail accuracy\n\n" + "\n".join(lines) + "\n")
     print("\n".join(lines))
+    write_results(parser, args, "# Exact distributions: speed and tail accuracy\n\n"
+                  + "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
