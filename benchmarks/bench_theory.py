@@ -2,12 +2,18 @@
 
 Baseline, measured in the same run: integrating the moment hierarchy in time
 until it is stationary (what one would do without the order-by-order linear
-solve). Run with ``python benchmarks/bench_theory.py``; the table goes to
-``benchmarks/results/theory.md``.
+solve).
+
+Run:  python benchmarks/bench_theory.py [--out FILE [--force] | --no-write]
+
+The table goes to ``--out`` (default benchmarks/results/theory.md); an existing
+file is refused before any timing unless ``--force``.
 """
 
 from __future__ import annotations
 
+import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -15,6 +21,10 @@ import numpy as np
 
 from granmix.paper import FIGDISTRIB_MODEL
 from granmix.theory import moment_evolution, relaxation_time, stationary_moments
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import (  # noqa: E402
+    RESULTS_DIR, add_arguments, check_before_timing, write_results)
 
 
 def best_of(function, repeat: int = 7) -> float:
@@ -27,6 +37,10 @@ def best_of(function, repeat: int = 7) -> float:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(parser, RESULTS_DIR / "theory.md")
+    args = parser.parse_args()
+    check_before_timing(parser, args)
     model = FIGDISTRIB_MODEL.as_float()  # the paper's figdistrib mixture
     tau = relaxation_time(model)
     baseline = best_of(lambda: moment_evolution(model, [0, 60 * tau], order=8,
@@ -50,9 +64,8 @@ def main() -> None:
                  f"{check.max():.1e}")
     table = "\n".join(lines)
     print(table)
-    out = Path(__file__).parent / "results" / "theory.md"
-    out.write_text("# Theory benchmark (paper mixture m = (1, 0.5), r = 0.5, Gamma = 1/200, "
-                   "T_b = 1, tau_c = 25)\n\n" + table + "\n")
+    write_results(parser, args, "# Theory benchmark (paper mixture m = (1, 0.5), r = 0.5, "
+                  "Gamma = 1/200, T_b = 1, tau_c = 25)\n\n" + table + "\n")
 
 
 if __name__ == "__main__":
