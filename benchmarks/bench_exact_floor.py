@@ -1,6 +1,7 @@
 """Where the time of a collision of the exact scheme goes (not a test).
 
 Run:  python benchmarks/bench_exact_floor.py [--sizes 1e5,1e6]
+      [--out FILE [--force] | --no-write]
 
 The numpy baseline of ``bench_simulation.py`` and three loops over the same
 collisions of the paper's mixture, timed in the same run (one thread, CPU time):
@@ -13,7 +14,8 @@ collisions of the paper's mixture, timed in the same run (one thread, CPU time):
 
 The issue's target, 40 x the baseline while measuring, is a time per pair
 collision; the table sets it beside the floor and the generator. The table
-goes to benchmarks/results/exact_floor.md.
+goes to ``--out`` (default benchmarks/results/exact_floor.md); an existing file
+is refused before any timing unless ``--force``.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import os
+import sys
 import time
 from pathlib import Path
 
@@ -32,6 +35,9 @@ from granmix.simulation.intrinsics import prefetch_row, store_row
 from granmix.simulation.kernels import collide_pair, draw_pair, pair_thresholds, species_of
 from granmix.simulation.ou import ou_constants, ou_pair
 from granmix.simulation.rng import exponential, normal_pair
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "exact_floor.md"
 _clock = time.thread_time
@@ -104,8 +110,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1e4,1e5,1e6,1e7")
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--no-write", action="store_true")
+    add_arguments(parser, RESULTS)
     args = parser.parse_args()
+    check_before_timing(parser, args)
     work = 2e7
     time_floor(1000, 1000)
     time_exact(1000, 50.0, False)
@@ -126,9 +133,7 @@ def main() -> None:
               f"drawing {drawing * 1e9:.1f} ns per pair", flush=True)
     table = render(rows)
     print(table)
-    if not args.no_write:
-        RESULTS.write_text(table)
-        print(f"written to {RESULTS}")
+    write_results(parser, args, table)
 
 
 def render(rows) -> str:
