@@ -1,6 +1,7 @@
 """Speed of the simulation engine against a plain numpy implementation (not a test).
 
 Run:  python benchmarks/bench_simulation.py [--quick] [--sizes 1e4,1e5]
+      [--out FILE [--force] | --no-write]
 
 Work is counted as simulated physics, in particle collision times
 ``N t / tau_c`` (each particle collides once per tau_c on average; one
@@ -25,7 +26,8 @@ time-stepped and the event-driven schemes are compared on the same work.
 
 The paper's parameters: m1 = 1, m2 = 0.5, r = 0.5, p = 0.5,
 tau_b1 = m1/Gamma = 200, tau_c = 25, T_b = 1, dt = 1. One thread, one replica.
-The table goes to benchmarks/results/simulation.md.
+The table goes to ``--out`` (default benchmarks/results/simulation.md); an
+existing file is refused before any timing unless ``--force``.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ import argparse
 import datetime
 import os
 import platform
+import sys
 import time
 from pathlib import Path
 
@@ -41,6 +44,9 @@ import numpy as np
 
 from granmix.paper import FIGDISTRIB_MODEL
 from granmix.simulation import Run, SimulationSettings, kernels, probes
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 MODEL = FIGDISTRIB_MODEL.as_float()  # the paper's figdistrib mixture
 TAU_C, DT = 25.0, 1.0
@@ -146,8 +152,9 @@ def main() -> None:
     parser.add_argument("--sizes", default="1e4,1e5,1e6,1e7")
     parser.add_argument("--quick", action="store_true", help="a tenth of the work")
     parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
-    parser.add_argument("--no-write", action="store_true")
+    add_arguments(parser, RESULTS)
     args = parser.parse_args()
+    check_before_timing(parser, args)
     sizes = [int(float(x)) for x in args.sizes.split(",")]
     work = 2e6 if args.quick else 2e7  # particle collisions per measurement
     warm_up()
@@ -170,10 +177,7 @@ def main() -> None:
               f"(measuring costs {100 * (1 - exact / exact_bare):.0f} %)", flush=True)
     table = render(rows, args)
     print(table)
-    if not args.no_write:
-        RESULTS.parent.mkdir(parents=True, exist_ok=True)
-        RESULTS.write_text(table)
-        print(f"written to {RESULTS}")
+    write_results(parser, args, table)
 
 
 def render(rows, args) -> str:
