@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from granmix.paper import FIGDISTRIB_MODEL
-from granmix.simulation import Run, SimulationSettings, kernels, probes
+from granmix.simulation import Run, SimulationSettings, probes
 
 sys.path.insert(0, str(Path(__file__).parent))
 from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
