@@ -1,6 +1,7 @@
 """Peak memory per particle of a real run (not a test).
 
 Run:  python benchmarks/bench_memory.py [--sizes 1e6,1e7] [--write]
+      [--out FILE [--force] | --no-write]
 
 Each measurement is a fresh Python process that imports granmix, compiles
 the kernels on a tiny run, then calls :func:`granmix.simulation.simulate`
@@ -15,7 +16,8 @@ What a run holds per particle: the state, velocity and the time of its
 last update, 2 float64 = 16 bytes; during a snapshot a temporary of v^2,
 8 bytes; the result Dataset the final velocities (8 bytes) and the species
 label (int16, 2 bytes). Histograms and window sums do not grow with N.
-The table goes to benchmarks/results/memory.md.
+The table goes to ``--out`` (default benchmarks/results/memory.md); an existing
+file is refused before any measurement unless ``--force``.
 """
 
 from __future__ import annotations
@@ -28,6 +30,9 @@ import platform
 import subprocess
 import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "memory.md"
 
@@ -63,8 +68,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1e6,1e7", help="particle numbers, comma-separated")
     parser.add_argument("--schemes", default="exact,paper")
-    parser.add_argument("--write", action="store_true", help="also write the NetCDF")
+    parser.add_argument("--write", action="store_true",
+                        help="each measured run also writes its NetCDF")
+    add_arguments(parser, RESULTS)
     args = parser.parse_args()
+    check_before_timing(parser, args)
     sizes = [int(float(x)) for x in args.sizes.split(",")]
     rows = []
     for scheme in args.schemes.split(","):
@@ -123,8 +131,9 @@ def main() -> None:
         "The write's 10 MiB beyond the run at N = 1e6 is the h5netcdf import, not per particle.",
         "",
     ]
-    RESULTS.write_text("\n".join(lines))
-    print(f"wrote {RESULTS}")
+    text = "\n".join(lines)
+    print(text)
+    write_results(parser, args, text)
 
 
 if __name__ == "__main__":
