@@ -5,9 +5,13 @@ RUN.nc`` under 1 s. Each command runs ``--repeat`` times in a fresh interpreter
 (best wall time and the CPU time of that run); ``python -X importtime`` then lists
 the modules whose import costs most, which says what a subcommand should not load.
 Baseline, in the same run: ``python -c pass`` (the interpreter alone) and ``import
-numpy``. Run with ``python benchmarks/bench_startup.py``; the table goes to
-``benchmarks/results/startup.md``. On a loaded machine the wall times grow with the
-load; the CPU times (user + sys) move less.
+numpy``. On a loaded machine the wall times grow with the load; the CPU times
+(user + sys) move less.
+
+Run:  python benchmarks/bench_startup.py [--repeat 5] [--out FILE [--force] | --no-write]
+
+The table goes to ``--out`` (default benchmarks/results/startup.md); an existing
+file is refused before any timing unless ``--force``.
 """
 
 from __future__ import annotations
@@ -20,6 +24,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 
 def timed(argv: list[str], repeat: int) -> tuple[float, float]:
@@ -53,8 +60,9 @@ def heaviest_imports(argv: list[str], top: int = 6) -> list[tuple[str, float]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "startup.md"))
+    add_arguments(parser, Path(__file__).parent / "results" / "startup.md")
     args = parser.parse_args()
+    check_before_timing(parser, args)
     python = sys.executable
     with tempfile.TemporaryDirectory() as tmp:
         run = Path(tmp) / "run.nc"
@@ -87,8 +95,8 @@ def main() -> None:
         lines.append(f"| {label} | {wall:.3f} | {cpu:.3f} | "
                      f"{'' if goal is None else goal} | {shown} |")
     text = "\n".join(lines) + "\n"
-    Path(args.out).write_text(text)
     print(text)
+    write_results(parser, args, text)
 
 
 if __name__ == "__main__":
