@@ -1,7 +1,7 @@
 """How often the hard-sphere DSMC's bath margin is exceeded, against the margin (not a test).
 
 Run:  python benchmarks/study_violation_rate.py [--n 1e4] [--collisions 200] [--long 2000]
-      (about a minute on a shared core)
+      [--out FILE [--force] | --no-write]  (about a minute on a shared core)
 
 With an Ornstein-Uhlenbeck bath a particle's speed bound carries a margin for the noise
 until its next update, ``margin`` standard deviations of one component's bath increment
@@ -10,8 +10,9 @@ over the mean time between two updates of a particle (default
 bound can be exceeded (a violation, counted). This study runs the strong bath of the
 speed benchmark (one species, d = 3, r = 0.8, Gamma = T_b = 1, and the binary mixture
 m = (1, 4)) at smaller margins, where violations are frequent enough to count, and with
-the default margin for many more collisions, and writes the table to
-benchmarks/results/violation_rate.md.
+the default margin for many more collisions. The table goes to ``--out`` (default
+benchmarks/results/violation_rate.md); an existing file is refused before any run
+unless ``--force``.
 """
 
 from __future__ import annotations
@@ -21,12 +22,16 @@ import datetime
 import math
 import os
 import platform
+import sys
 from pathlib import Path
 
 import numpy as np
 
 import granmix.simulation.hard_spheres as hs
 from granmix.model import Model
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "violation_rate.md"
 #: the margins run short (the default runs long)
@@ -63,7 +68,9 @@ def main() -> None:
                         help="collisions per particle at each small margin")
     parser.add_argument("--long", type=float, default=2000,
                         help="collisions per particle at the default margin")
+    add_arguments(parser, RESULTS)
     args = parser.parse_args()
+    check_before_timing(parser, args)
     n = int(args.n)
     rows = []
     for species in (1, 2):
@@ -75,8 +82,9 @@ def main() -> None:
             print(f"species {species}, margin {margin:g}: {count} violations in {accepted} "
                   f"collisions ({count / accepted:.3g} per collision), acceptance "
                   f"{accepted / candidates:.3f}", flush=True)
-    RESULTS.write_text(render(rows, args))
-    print(RESULTS.read_text())
+    text = render(rows, args)
+    print(text)
+    write_results(parser, args, text)
 
 
 def render(rows, args) -> str:
