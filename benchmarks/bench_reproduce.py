@@ -11,7 +11,11 @@ Run::
 
     python benchmarks/bench_reproduce.py                  # every case (about 30 minutes on 2 cores)
     python benchmarks/bench_reproduce.py --quick-only     # the --quick cases only
-    python benchmarks/bench_reproduce.py --write          # also refresh benchmarks/results/reproduce.md
+    python benchmarks/bench_reproduce.py [--out FILE [--force] | --no-write]
+
+The table goes to ``--out`` (default benchmarks/results/reproduce.md); an existing
+file is refused before any run unless ``--force``; ``--no-write`` only prints it
+(``--write``, which used to ask for the file, is the default now and still accepted).
 
 On a shared machine the wall times vary with the load (the table records the load average);
 the CPU time (of the run and of every process it started) does not: on an idle machine a
@@ -31,6 +35,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 #: (name, cache, extra arguments) in the order they run: a cold run fills the cache of
 #: the warm runs after it
@@ -66,8 +73,9 @@ def same_csvs(first: Path, other: Path) -> bool:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick-only", action="store_true")
-    parser.add_argument("--write", action="store_true")
+    add_arguments(parser, Path(__file__).parent / "results" / "reproduce.md", old_write=True)
     args = parser.parse_args()
+    check_before_timing(parser, args)
     cases = [c for c in CASES if not args.quick_only or "--quick" in c[2]]
     rows, first = [], {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -95,14 +103,16 @@ def main() -> int:
               for n, c, s, cpu, load, same in rows]
     text = "\n".join(table)
     print(text)
-    if args.write:
+    if not args.no_write:
         from granmix import __version__
 
-        header = (f"# granmix reproduce: wall time\n\n`python benchmarks/bench_reproduce.py --write`, "
+        command = "python benchmarks/bench_reproduce.py" + (
+            " --quick-only" if args.quick_only else "")
+        header = (f"# granmix reproduce: wall time\n\n`{command}`, "
                   f"granmix {__version__}, {dt.date.today()}, {platform.processor() or platform.machine()}, "
                   f"{os.cpu_count()} cores (shared: see the load average), Python "
                   f"{platform.python_version()}.\n\n")
-        (Path(__file__).parent / "results" / "reproduce.md").write_text(header + text + "\n")
+        write_results(parser, args, header + text + "\n")
     return 0 if all(r[-1] for r in rows) else 1
 
 
