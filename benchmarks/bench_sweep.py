@@ -8,8 +8,12 @@ cost a user pays); the time of the tasks alone is reported beside it.
 
 Run::
 
-    python benchmarks/bench_sweep.py                 # print the table
-    python benchmarks/bench_sweep.py --write         # also refresh benchmarks/results/sweep.md
+    python benchmarks/bench_sweep.py [--n-particles 10000] [--t-run 300000] [--workers W]
+        [--out FILE [--force] | --no-write]
+
+The table goes to ``--out`` (default benchmarks/results/sweep.md); an existing file
+is refused before any run unless ``--force``; ``--no-write`` only prints it
+(``--write``, which used to ask for the file, is the default now and still accepted).
 
 On a machine with C free cores expect a speed-up of at most C (2 cores: <= 2x).
 """
@@ -31,6 +35,9 @@ import xarray as xr
 from granmix import __version__
 from granmix.sweep import load_sweep, run_sweep
 from granmix.sweep.execute import default_workers
+
+sys.path.insert(0, str(Path(__file__).parent))
+from results_file import add_arguments, check_before_timing, write_results  # noqa: E402
 
 SWEEP = """\
 # 16 simulation points of the paper's mixture family (benchmarks/bench_sweep.py)
@@ -73,8 +80,9 @@ def main(argv=None) -> int:
     parser.add_argument("--t-run", type=float, default=300_000.0,
                         help="simulated time per point (sets the cost of a point)")
     parser.add_argument("--workers", type=int, default=None, help="default: one per core")
-    parser.add_argument("--write", action="store_true", help="also write benchmarks/results/sweep.md")
+    add_arguments(parser, RESULTS, old_write=True)
     args = parser.parse_args(argv)
+    check_before_timing(parser, args)
 
     workers = args.workers or default_workers()
     with tempfile.TemporaryDirectory() as tmp:
@@ -154,11 +162,7 @@ def main(argv=None) -> int:
     ]
     text = "\n".join(lines) + "\n"
     print(text)
-    if args.write:
-        from granmix.io import atomic_write_text
-
-        atomic_write_text(RESULTS, text, force=True)
-        print(f"wrote {RESULTS}")
+    write_results(parser, args, text)
     return 0 if identical else 1
 
 
