@@ -1305,50 +1305,90 @@ def _end_of_chunk(state, bounds, particle_mass, frame, u, factor, inverse_temper
     velocities are scaled about the frame by ``factor`` (1: left), and ``w[i]`` set to
     :math:`|\\mathbf v_i - \\mathbf{frame}|` rounded up (:func:`_bound32`), and ``centre`` to
     the centre-of-mass velocity after. Returns the kinetic energy about the frame after,
-    :math:`\\frac12\\sum_i m_i|\\mathbf v_i - \\mathbf{frame}|^2`.
+    :math:`\\frac12\\sum_i m_i|\\mathbf v_i - \\mathbf{frame}|^2`. ``state`` as
+    :func:`packed_state` makes it (its velocity columns d .. 2 zero).
     """
     d = frame.shape[0]
     order = sums.shape[1]
     bins = hist_c.shape[1]
     per_c = bins / (2.0 * c_max)  # bins per unit of c
     per_c2 = (bins / c_max) ** 2  # (bins per unit of |c|)^2
+    half = 0.5 * bins  # the bin of c = 0, counted from -c_max
+    # three components whatever d, written out (loops over d cost half the pass): the
+    # state's columns d .. 2 hold zeros, and so do these, so that x and |v - frame|^2 are
+    # the same sums in the same order as over d components
+    f0, f1, f2 = frame[0], frame[1] if d > 1 else 0.0, frame[2] if d > 2 else 0.0
+    u0, u1, u2 = u[0], u[1] if d > 1 else 0.0, u[2] if d > 2 else 0.0
     energy = 0.0
     mass = 0.0
-    for c in range(d):
-        centre[c] = 0.0
+    m0, m1, m2 = 0.0, 0.0, 0.0
+    higher = np.zeros(order)  # the power sums of x^5 and up
     for a in range(bounds.shape[0] - 1):
         scale = c_inv[a] * per_c
         speed_scale = c_inv[a] * c_inv[a] * per_c2
-        if measure:
-            for k in range(order):
-                sums[a, k] = 0.0
+        row_c = hist_c[a]
+        row_speed = hist_speed[a]
+        higher[:] = 0.0
+        p1, p2, p3, p4 = 0.0, 0.0, 0.0, 0.0
         for i in range(bounds[a], bounds[a + 1]):
+            v0, v1, v2 = state[i, 0], state[i, 1], state[i, 2]
             if measure:
-                x = 0.0
-                for c in range(d):
-                    y = state[i, c] - u[c]
-                    x += y * y
-                    bin_c = y * scale + 0.5 * bins  # the bin, counted from -c_max
-                    if bin_c >= 0.0 and bin_c < bins:  # non-negative: int() is the floor
-                        hist_c[a, int(bin_c)] += 1
+                y0, y1, y2 = v0 - u0, v1 - u1, v2 - u2
+                x = y0 * y0 + y1 * y1 + y2 * y2
+                bin_c = y0 * scale + half
+                if bin_c >= 0.0 and bin_c < bins:  # non-negative: int() is the floor
+                    row_c[int(bin_c)] += 1
+                if d > 1:
+                    bin_c = y1 * scale + half
+                    if bin_c >= 0.0 and bin_c < bins:
+                        row_c[int(bin_c)] += 1
+                if d > 2:
+                    bin_c = y2 * scale + half
+                    if bin_c >= 0.0 and bin_c < bins:
+                        row_c[int(bin_c)] += 1
                 bin_speed = math.sqrt(x * speed_scale)
                 if bin_speed < bins:
-                    hist_speed[a, int(bin_speed)] += 1
-                power = x
-                for k in range(order):
-                    sums[a, k] += power
+                    row_speed[int(bin_speed)] += 1
+                # x, x^2, x^3, x^4 summed in registers (order >= 2)
+                p1 += x
+                power = x * x
+                p2 += power
+                if order > 2:
                     power *= x
+                    p3 += power
+                    if order > 3:
+                        power *= x
+                        p4 += power
+                        for k in range(4, order):
+                            power *= x
+                            higher[k] += power
             if factor != 1.0:
-                for c in range(d):
-                    state[i, c] = frame[c] + (state[i, c] - frame[c]) * factor
-            x2 = _speed_squared(state, i, d, frame)
-            energy += particle_mass[i] * x2
+                v0 = f0 + (v0 - f0) * factor
+                v1 = f1 + (v1 - f1) * factor
+                v2 = f2 + (v2 - f2) * factor
+                state[i, 0], state[i, 1], state[i, 2] = v0, v1, v2
+            e0, e1, e2 = v0 - f0, v1 - f1, v2 - f2
+            x2 = e0 * e0 + e1 * e1 + e2 * e2
+            particle = particle_mass[i]
+            energy += particle * x2
             w[i] = _bound32(math.sqrt(x2))
-            mass += particle_mass[i]
-            for c in range(d):
-                centre[c] += particle_mass[i] * state[i, c]
-    for c in range(d):
-        centre[c] /= mass
+            mass += particle
+            m0 += particle * v0
+            m1 += particle * v1
+            m2 += particle * v2
+        if measure:
+            higher[0], higher[1] = p1, p2
+            if order > 2:
+                higher[2] = p3
+            if order > 3:
+                higher[3] = p4
+            for k in range(order):
+                sums[a, k] = higher[k]
+    centre[0] = m0 / mass
+    if d > 1:
+        centre[1] = m1 / mass
+    if d > 2:
+        centre[2] = m2 / mass
     if measure and inverse_temperature != 1.0:  # sum (x / T)^k = (sum x^k) / T^k
         for a in range(bounds.shape[0] - 1):
             power = inverse_temperature
