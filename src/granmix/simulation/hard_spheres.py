@@ -255,8 +255,13 @@ def _speed_squared(state, i, d, frame):
 
 
 @njit(inline="always")
-def _speed(state, i, d, frame):
-    return math.sqrt(_speed_squared(state, i, d, frame))
+def _speed3(state, i, frame3):
+    """:math:`|\\mathbf v_i - \\mathbf u|` over three components (the state's and
+    ``frame3``'s past d are zero): the sums of :func:`_speed_squared`, written out."""
+    x0 = state[i, 0] - frame3[0]
+    x1 = state[i, 1] - frame3[1]
+    x2 = state[i, 2] - frame3[2]
+    return math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
 
 
 @njit(inline="always")
@@ -438,8 +443,10 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
         bound_sum[a] += (bounds[a + 1] - bounds[a]) * delta[a]
     cumulative = np.empty(n_species * n_species)
     total = _total_rate(rate_const, bound_sum, bounds, n_species, cumulative)
-    g = np.empty(d)
+    g = np.zeros(3)  # g[d:] stays 0
     s = np.empty(d)
+    frame3 = np.zeros(3)  # the frame in three components, for the speeds written out
+    frame3[:d] = frame
     t = clock[0]
     candidates = 0
     accepted = 0
@@ -480,16 +487,26 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
                                        has_friction)
             em_j, width_j = _bath_step(t - state[j, 3], friction[b], stat_var[b], noise[b],
                                        has_friction)
-            for c in range(d):
+            # written out, as everything over the components here (a loop over a run-time
+            # d costs its overhead on every candidate); the same operations in order
+            z1, z2, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+            state[i, 0] += em_i * state[i, 0] + width_i * z1
+            state[j, 0] += em_j * state[j, 0] + width_j * z2
+            if d > 1:
                 z1, z2, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
-                state[i, c] += em_i * state[i, c] + width_i * z1
-                state[j, c] += em_j * state[j, c] + width_j * z2
+                state[i, 1] += em_i * state[i, 1] + width_i * z1
+                state[j, 1] += em_j * state[j, 1] + width_j * z2
+            if d > 2:
+                z1, z2, s0, s1, s2, s3 = normal_pair(s0, s1, s2, s3)
+                state[i, 2] += em_i * state[i, 2] + width_i * z1
+                state[j, 2] += em_j * state[j, 2] + width_j * z2
             state[i, 3] = t
             state[j, 3] = t
-        g2 = 0.0
-        for c in range(d):
-            g[c] = state[i, c] - state[j, c]
-            g2 += g[c] * g[c]
+        # three components whatever d: the state's columns d .. 2 hold zeros
+        g[0] = state[i, 0] - state[j, 0]
+        g[1] = state[i, 1] - state[j, 1]
+        g[2] = state[i, 2] - state[j, 2]
+        g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2]
         gnorm = math.sqrt(g2)
         violated = gnorm > bound
         if violated:
@@ -531,8 +548,8 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
                 sqrt_t = math.sqrt(temperature_per_energy * energy)
         changed = hit or violated or not is_cooling  # i, j changed (or were under-bounded)
         if changed:
-            wi = _bound32(_speed(state, i, d, frame))
-            wj = _bound32(_speed(state, j, d, frame))
+            wi = _bound32(_speed3(state, i, frame3))
+            wj = _bound32(_speed3(state, j, frame3))
             bound_sum[a] += float(wi) - wi_old
             bound_sum[b] += float(wj) - wj_old
             w[i] = wi
