@@ -322,14 +322,14 @@ def test_a_signal_saves_the_checkpoint_and_what_was_measured(tmp_path):
     arrays = {name: value for name, value in arrays.items() if name != "w"}
     arrays["rng"] = arrays["rng"][0]
     checkpoint.write(tmp_path / "old", meta, arrays)
-    with pytest.raises(CheckpointError, match="one random stream"):
+    with pytest.raises(CheckpointError, match="of an earlier granmix"):
         HardSphereRun.from_checkpoint(tmp_path / "old")
     # a checkpoint of the version whose histograms had no batches
     meta, arrays = checkpoint.read(tmp_path / "ckpt")
     arrays["hist_c"], arrays["hist_speed"] = (arrays[k].sum(axis=0) for k in ("hist_c",
                                                                              "hist_speed"))
     checkpoint.write(tmp_path / "unbatched", meta, arrays)
-    with pytest.raises(CheckpointError, match="not kept per batch"):
+    with pytest.raises(CheckpointError, match="of an earlier granmix"):
         HardSphereRun.from_checkpoint(tmp_path / "unbatched")
     assert _numbers(HardSphereRun.from_checkpoint(tmp_path / "ckpt").drive()) == \
         _numbers(HardSphereRun(MODEL, SETTINGS).drive())
@@ -386,28 +386,3 @@ def test_simulate_resumes_a_hard_sphere_checkpoint_without_its_config(tmp_path, 
     assert float(ds.collision_frequency) == whole.collision_frequency[0]
     assert ds.attrs["n_collisions"] == whole.collisions
 
-
-def test_a_checkpoint_that_kept_the_scale_itself_is_continued(tmp_path):
-    """The version before kept the free-cooling scale and the physical time themselves
-    (they overflowed float64 in long runs); its checkpoint goes on with their logarithms."""
-    import math
-
-    from granmix.simulation import checkpoint
-
-    cooling = Model.hard_spheres(masses=[1.0], restitution=0.7, diameters=[1.0], density=1.0,
-                                 dimension=2)
-    settings = HardSphereSettings(n_particles=200, equilibrate=4.0, run=24.0, batches=6, seed=9)
-    run = HardSphereRun(cooling, settings)
-    chunks = run.chunks()
-    for _ in range(10):
-        next(chunks)
-    run.save(tmp_path / "ckpt")
-    meta, arrays = checkpoint.read(tmp_path / "ckpt")
-    scale = math.exp(meta.pop("log_scale"))
-    meta["scale"], meta["physical_time"] = scale, meta.pop("scaled_physical_time") * scale
-    checkpoint.write(tmp_path / "old", meta, arrays)
-    whole = HardSphereRun(cooling, settings).drive()
-    resumed = HardSphereRun.from_checkpoint(tmp_path / "old").drive()
-    assert _numbers(resumed)[:-1] == _numbers(whole)[:-1]
-    assert resumed.log_scale == pytest.approx(whole.log_scale, rel=1e-13)
-    assert resumed.physical_time == pytest.approx(whole.physical_time, rel=1e-13)

@@ -1067,14 +1067,12 @@ class HardSphereRun:
                     + ", ".join(f"{k} = {saved_settings.identity()[k]!r}" for k in diff) + ")")
             saved_settings = dataclasses.replace(saved_settings,
                                                  checkpoint_every=settings.checkpoint_every)
-        if arrays.get("hist_c", np.empty((0, 0, 0))).ndim == 2:
-            raise CheckpointError(f"{path}: a checkpoint of an earlier granmix, whose hard-sphere "
-                                  "histograms were not kept per batch; this version cannot "
-                                  "continue it (start the run again)")
-        if "w" not in arrays and arrays.get("rng", np.empty(0)).shape == (4,):
-            raise CheckpointError(f"{path}: a checkpoint of an earlier granmix, whose hard-sphere "
-                                  "runs drew from one random stream; this version cannot "
-                                  "continue it (start the run again)")
+        # earlier versions drew from one random stream (no bounds "w" stored) or kept the
+        # histograms without batches
+        if "w" not in arrays or arrays.get("hist_c", np.empty((0, 0, 0))).ndim == 2:
+            raise CheckpointError(f"{path}: a hard-sphere checkpoint of an earlier granmix (one "
+                                  "random stream, or histograms not kept per batch); this "
+                                  "version cannot continue it (start the run again)")
         run = cls(model if model is not None else saved_model, saved_settings, fresh=False)
         n, d = run.st.n, run.st.d
         shapes = {"v": (n, d), "tlast": (n,), "w": (n,), "rng": (2, 4)}
@@ -1088,9 +1086,6 @@ class HardSphereRun:
                 if name not in ("v", "tlast"):
                     setattr(run, name, np.array(value))
             run.state = packed_state(arrays["v"], arrays["tlast"])
-            if "scale" in meta and "log_scale" not in meta:  # an earlier version's scalars
-                meta["log_scale"] = math.log(meta["scale"])
-                meta["scaled_physical_time"] = meta["physical_time"] / meta["scale"]
             for name in cls.SCALARS:
                 setattr(run, name, meta[name])
         except KeyError as error:
