@@ -178,8 +178,8 @@ def hard_sphere_distribution_data(dataset) -> dict:
     Per species the measured density of :math:`|\mathbf c|` (``histogram_speed``; d = 1:
     of :math:`|c|`, the two sides of ``histogram_c`` folded), neighbouring bins merged to
     at most :data:`DRAWN_BINS`, with batch-means errors (Poisson in earlier files), beside
-    the Maxwellian :math:`\frac{2}{\Gamma(d/2)}s^{d-1}e^{-s^2}` and the first Sonine approximation, that
-    density times :math:`1 + a_2 S_2(s^2)`, :math:`S_2(x) = x^2/2 - (d+2)x/2 + d(d+2)/8`,
+    the Maxwellian :math:`\frac{2}{\Gamma(d/2)}s^{d-1}e^{-s^2}` and the first Sonine
+    approximation, that density times :math:`1 + a_2 S_2(s^2)`, :math:`S_2(x) = x^2/2 - (d+2)x/2 + d(d+2)/8`,
     with the theory's :math:`a_2`, both at the run's measured :math:`T_a`
     (:math:`s = \rho|\mathbf c|`, :math:`\rho = c_a/\sqrt{2T_a/m_a}`, ``c_scale`` :math:`c_a`).
     """

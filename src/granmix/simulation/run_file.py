@@ -494,7 +494,9 @@ def hard_sphere_dataset(result):
         the end); the snapshots' histograms as a Maxwell run's, ``histogram_c`` (S, c: every
         component of c) and, for d > 1, ``histogram_speed`` (S, speed: ``|c|``), with ``_error``
         (batch means: jackknife over the batches of snapshots), ``_count`` and
-        ``_batch_count`` (histogram_batch, S, bins: the counts of each batch), and ``c_scale`` (S; velocity; attribute ``c_definition``); driven: ``collision_frequency`` (1/time); free cooling:
+        ``_batch_count`` (histogram_batch, S, bins: the counts of each batch, with
+        ``histogram_batch_snapshots``), and ``c_scale`` (S; velocity; attribute
+        ``c_definition``); driven: ``collision_frequency`` (1/time); free cooling:
         ``cooling_rate`` (:math:`\\zeta/\\nu`: :math:`\\Lambda\\tau_c` with :math:`\\tau_c = 1/\\nu`
         the measured mean time between collisions of a particle),
         ``reduced_cooling_rate`` :math:`\\zeta/(n\\chi\\sqrt{T_g})` and
