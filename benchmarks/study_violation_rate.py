@@ -51,7 +51,8 @@ def model(species: int) -> Model:
 def violations(m: Model, margin: float, n: int, collisions: float, seed: int):
     """(violations, accepted collisions, candidates) of one run with the bath margin ``margin``."""
     kernel = hs.run_events
-    hs.run_events = lambda *args: kernel(*args, margin)  # the margin follows bound_factor
+    # the margin is the kernel's 20th argument
+    hs.run_events = lambda *args: kernel(*args[:19], margin, *args[20:])
     try:
         result = hs.simulate_hard_spheres(m, hs.HardSphereSettings(
             n_particles=n, equilibrate=5, run=collisions, sample_every=1, batches=2,

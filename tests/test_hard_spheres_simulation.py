@@ -251,7 +251,8 @@ def test_bound_violations_leave_no_measurable_bias(monkeypatch):
     settings = dict(n_particles=10_000, equilibrate=10, run=200, sample_every=1, batches=20)
     exact = simulate_hard_spheres(model, HardSphereSettings(**settings, seed=7))
     kernel = hs.run_events
-    monkeypatch.setattr(hs, "run_events", lambda *args: kernel(*args, 1.0))
+    # the margin (the kernel's 20th argument) at 1 standard deviation
+    monkeypatch.setattr(hs, "run_events", lambda *args: kernel(*args[:19], 1.0, *args[20:]))
     forced = simulate_hard_spheres(model, HardSphereSettings(**settings, seed=8))
     assert exact.violations == 0 and forced.violation_rate > 1e-3
     for name in ("temperatures", "sonine_a2"):
@@ -299,7 +300,7 @@ def test_the_kernel_conserves_momentum_and_books_the_exact_energy_loss():
     """Free cooling, unequal masses: total momentum stays (to rounding) and the energy the
     kernel keeps by subtracting (1 - r^2) mu (g.s)^2 / 2 per collision equals the energy
     recomputed from the velocities."""
-    from granmix.simulation.hard_spheres import packed_state, run_events
+    from granmix.simulation.hard_spheres import BATH_MARGIN, packed_state, run_events
 
     masses = np.array([1.0, 2.5])
     counts = np.array([30, 20])
@@ -324,7 +325,8 @@ def test_the_kernel_conserves_momentum_and_books_the_exact_energy_loss():
     w = speeds_rounded_up(v)
     done = run_events(state, w, bounds, partner_w, loss, np.full((2, 2), 0.01),
                       zeros, zeros, zeros, False, np.zeros(3), bound_speed,
-                      seed_states(9, 2), np.zeros(1), counters, cooling, np.inf, 300)
+                      seed_states(9, 2), np.zeros(1), counters, cooling, np.inf, 300, 1.0,
+                      BATH_MARGIN, True)
     v = state[:, :3]
     assert done == 300 == counters[1] and counters[2] == 0  # 12 per particle: no refresh needed
     assert np.allclose(particle_mass @ v, momentum, atol=1e-12)
@@ -343,7 +345,8 @@ def test_the_bath_margin_violations_are_counted_and_leave_no_measurable_bias(mon
     settings = dict(n_particles=2000, equilibrate=10, run=100, sample_every=1, batches=20)
     exact = simulate_hard_spheres(model, HardSphereSettings(**settings, seed=7))
     kernel = hs.run_events
-    monkeypatch.setattr(hs, "run_events", lambda *args: kernel(*args, 1.0))
+    # the margin (the kernel's 20th argument) at 1 standard deviation
+    monkeypatch.setattr(hs, "run_events", lambda *args: kernel(*args[:19], 1.0, *args[20:]))
     forced = simulate_hard_spheres(model, HardSphereSettings(**settings, seed=8))
     assert exact.violations == 0 and 1e-3 < forced.violation_rate < 0.05
     assert forced.acceptance > exact.acceptance  # the tighter (wrong) bound

@@ -346,7 +346,7 @@ def _choose_candidate(w, lift, bounds, cumulative, n_species, total, bound_max, 
 @njit(cache=True, nogil=True)
 def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, friction,
                stat_var, noise, has_friction, frame, bound_speed, rng, clock, counters, cooling,
-               t_end, max_collisions, bound_factor=1.0, margin=BATH_MARGIN, lookahead=True):
+               t_end, max_collisions, bound_factor, margin, lookahead):
     """Candidate events until the clock passes ``t_end`` or ``max_collisions`` are accepted.
 
     The majorant (see the module docstring): particle i carries a bound
@@ -354,6 +354,9 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
     about the frame when it was last brought up to date and :math:`\\delta_a` the bath's
     margin (:func:`_bath_margins`, zero without a bath); the pair's candidate rate is
     :math:`c_{ab}(W_i + W_j) \\ge c_{ab}|\\mathbf g|`.
+
+    Every argument is passed, with the types below (numba compiles the kernel once for
+    each pattern of argument types, and each takes some 15 s).
 
     Parameters
     ----------
@@ -950,8 +953,8 @@ class HardSphereRun:
         done = run_events(self.state, self.w, st.bounds, st.partner_w, st.loss_coefficient,
                           st.rate_const, st.friction, st.stat_var, st.noise,
                           st.has_friction, self.frame, self.bound_speed, self.rng, self.clock,
-                          self.counters, self.cooling, t_end, max_collisions,
-                          self.settings.bound_factor)
+                          self.counters, self.cooling, float(t_end), int(max_collisions),
+                          float(self.settings.bound_factor), BATH_MARGIN, True)
         # v_sim = e^log_scale v_physical: the simulated gas runs e^log_scale times faster
         self.scaled_physical_time += self.clock[0] - t0
         return done
