@@ -385,4 +385,3 @@ def test_simulate_resumes_a_hard_sphere_checkpoint_without_its_config(tmp_path, 
     assert ds.temperature.values.tolist() == list(whole.temperatures[0])
     assert float(ds.collision_frequency) == whole.collision_frequency[0]
     assert ds.attrs["n_collisions"] == whole.collisions
-

@@ -123,7 +123,8 @@ def test_rods_have_a_histogram_of_c_and_none_of_the_speed():
 def test_merged_bins_keep_batch_means_errors():
     """The plot's merged bins (granmix.simulation.run_file.merged_histogram): unmerged, the
     run file's densities and errors; merged in pairs, the density is the pair's mean and the
-    error the jackknife of the pair's batch counts, between the Poisson error and twice it."""
+    error the jackknife of the pair's batch counts, between half and three times the Poisson
+    error where the pair holds over 1000 counts."""
     from granmix.simulation.run_file import merged_histogram
 
     ds = HardSphereRun(elastic_mixture(3), settings(run=60.0, batches=6)).drive().dataset()

@@ -144,8 +144,9 @@ def test_free_cooling_is_scaled_and_keeps_the_physical_time():
 
 def test_a_long_free_cooling_run_keeps_its_time_and_scale_past_the_float64_range():
     """At r = 0.2 the gas cools by e^{-2 log_scale} with log_scale past ln(1.8e308) = 709.8
-    in 5000 collisions per particle (0.17 each): the scale and the physical time are kept as logarithms
-    (no overflow, no warning), and Haff's t ~ (2 / zeta0) e^{log_scale} holds in logarithms."""
+    in 5000 collisions per particle (0.17 each): the scale and the physical time are kept
+    as logarithms (no overflow, no warning), and Haff's t ~ (2 / zeta0) e^{log_scale} holds
+    in logarithms."""
     import warnings
 
     with warnings.catch_warnings():
