@@ -222,13 +222,12 @@ def hard_sphere_distribution_data(dataset) -> dict:
         last = int(np.nonzero(counts[a])[0].max()) + 1 if np.any(counts[a] > 0) else 1
         starts = np.arange(0, last, max(1, -(-last // DRAWN_BINS)))
         sizes = np.diff(np.append(starts, last))
-        merged = np.add.reduceat(counts[a][:last], starts)
         x = centres[0] - width / 2 + (starts + sizes / 2) * width
         y, error = merged_histogram(
             counts[a], scale, starts, last,
             batch_counts[:, a] if batched else None,
             dataset["histogram_batch_snapshots"].values if batched else None)
-        keep = merged > 0
+        keep = y > 0  # a merged bin with counts (the scale is positive)
         t = float(dataset["temperature"].values[a])
         rho = float(dataset["c_scale"].values[a]) / np.sqrt(2 * t / float(model.masses[a]))
         # over the drawn bins: the log axis then spans the measured range, not the zero at 0

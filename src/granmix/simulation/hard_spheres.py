@@ -246,22 +246,25 @@ def _bound32(speed):
 
 
 @njit(inline="always")
-def _speed_squared(state, i, d, frame):
-    """:math:`|\\mathbf v_i - \\mathbf u|^2` of row i of the packed state."""
-    x2 = 0.0
-    for c in range(d):
-        x2 += (state[i, c] - frame[c]) ** 2
-    return x2
+def _three(vector):
+    """The components of a d-vector (d <= 3) as three, zeros past d.
+
+    The kernels write three components out whatever d (a loop over a run-time d costs
+    its overhead on every candidate); the packed state's columns past d hold zeros, so
+    sums over three components are the sums over d, in the same order.
+    """
+    d = vector.shape[0]
+    return vector[0], vector[1] if d > 1 else 0.0, vector[2] if d > 2 else 0.0
 
 
 @njit(inline="always")
-def _speed3(state, i, frame3):
-    """:math:`|\\mathbf v_i - \\mathbf u|` over three components (the state's and
-    ``frame3``'s past d are zero): the sums of :func:`_speed_squared`, written out."""
-    x0 = state[i, 0] - frame3[0]
-    x1 = state[i, 1] - frame3[1]
-    x2 = state[i, 2] - frame3[2]
-    return math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+def _speed_squared(state, i, u0, u1, u2):
+    """:math:`|\\mathbf v_i - \\mathbf u|^2` of row i of the packed state, with
+    ``(u0, u1, u2)`` from :func:`_three`."""
+    x0 = state[i, 0] - u0
+    x1 = state[i, 1] - u1
+    x2 = state[i, 2] - u2
+    return x0 * x0 + x1 * x1 + x2 * x2
 
 
 @njit(inline="always")
@@ -448,8 +451,7 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
     total = _total_rate(rate_const, bound_sum, bounds, n_species, cumulative)
     g = np.zeros(3)  # g[d:] stays 0
     s = np.empty(d)
-    frame3 = np.zeros(3)  # the frame in three components, for the speeds written out
-    frame3[:d] = frame
+    f0, f1, f2 = _three(frame)
     t = clock[0]
     candidates = 0
     accepted = 0
@@ -505,7 +507,7 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
                 state[j, 2] += em_j * state[j, 2] + width_j * z2
             state[i, 3] = t
             state[j, 3] = t
-        # three components whatever d: the state's columns d .. 2 hold zeros
+        # three components whatever d (_three)
         g[0] = state[i, 0] - state[j, 0]
         g[1] = state[i, 1] - state[j, 1]
         g[2] = state[i, 2] - state[j, 2]
@@ -551,8 +553,8 @@ def run_events(state, w, bounds, partner_w, loss_coefficient, rate_const, fricti
                 sqrt_t = math.sqrt(temperature_per_energy * energy)
         changed = hit or violated or not is_cooling  # i, j changed (or were under-bounded)
         if changed:
-            wi = _bound32(_speed3(state, i, frame3))
-            wj = _bound32(_speed3(state, j, frame3))
+            wi = _bound32(math.sqrt(_speed_squared(state, i, f0, f1, f2)))
+            wj = _bound32(math.sqrt(_speed_squared(state, j, f0, f1, f2)))
             bound_sum[a] += float(wi) - wi_old
             bound_sum[b] += float(wj) - wj_old
             w[i] = wi
@@ -1302,9 +1304,10 @@ def _synchronise(state, d, bounds, friction, stat_var, noise, has_friction, t, r
 @njit(cache=True, nogil=True)
 def _energy(state, particle_mass, frame):
     """:math:`\\frac12 \\sum_i m_i |\\mathbf v_i - \\mathbf u|^2`."""
+    f0, f1, f2 = _three(frame)
     energy = 0.0
     for i in range(state.shape[0]):
-        energy += particle_mass[i] * _speed_squared(state, i, frame.shape[0], frame)
+        energy += particle_mass[i] * _speed_squared(state, i, f0, f1, f2)
     return 0.5 * energy
 
 
@@ -1329,11 +1332,9 @@ def _end_of_chunk(state, bounds, particle_mass, frame, u, factor, inverse_temper
     per_c = bins / (2.0 * c_max)  # bins per unit of c
     per_c2 = (bins / c_max) ** 2  # (bins per unit of |c|)^2
     half = 0.5 * bins  # the bin of c = 0, counted from -c_max
-    # three components whatever d, written out (loops over d cost half the pass): the
-    # state's columns d .. 2 hold zeros, and so do these, so that x and |v - frame|^2 are
-    # the same sums in the same order as over d components
-    f0, f1, f2 = frame[0], frame[1] if d > 1 else 0.0, frame[2] if d > 2 else 0.0
-    u0, u1, u2 = u[0], u[1] if d > 1 else 0.0, u[2] if d > 2 else 0.0
+    # three components whatever d (:func:`_three`; loops over d cost half the pass)
+    f0, f1, f2 = _three(frame)
+    u0, u1, u2 = _three(u)
     energy = 0.0
     mass = 0.0
     m0, m1, m2 = 0.0, 0.0, 0.0
@@ -1382,8 +1383,7 @@ def _end_of_chunk(state, bounds, particle_mass, frame, u, factor, inverse_temper
                 v1 = f1 + (v1 - f1) * factor
                 v2 = f2 + (v2 - f2) * factor
                 state[i, 0], state[i, 1], state[i, 2] = v0, v1, v2
-            e0, e1, e2 = v0 - f0, v1 - f1, v2 - f2
-            x2 = e0 * e0 + e1 * e1 + e2 * e2
+            x2 = _speed_squared(state, i, f0, f1, f2)
             particle = particle_mass[i]
             energy += particle * x2
             w[i] = _bound32(math.sqrt(x2))
