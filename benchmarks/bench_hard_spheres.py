@@ -183,7 +183,6 @@ def numpy_ntc(m: Model, n: int, dt: float, steps: int, seed: int = 0, sample_eve
     counts[-1] = n - counts[:-1].sum()
     species = np.repeat(np.arange(len(masses)), counts)
     mass = masses[species][:, None]
-    sigma = np.array(f.pair_rate_constant) / (f.collisions.density * f.collisions.contact_value)
     # sigma^{d-1} n chi beta_d / N: the pair rate is c_ab |g|
     c = np.array(f.pair_rate_constant) * hemisphere_moment(d, 1) / n
     r = np.array(f.restitution)

@@ -1,6 +1,6 @@
 """Peak memory per particle of a real run (not a test).
 
-Run:  python benchmarks/bench_memory.py [--sizes 1e6,1e7] [--write]
+Run:  python benchmarks/bench_memory.py [--sizes 1e6,1e7] [--netcdf]
       [--out FILE [--force] | --no-write]
 
 Each measurement is a fresh Python process that imports granmix, compiles
@@ -9,7 +9,7 @@ once at N particles (the paper's mixture, scheme exact or paper, one
 replica, a short t_run) and reports its peak resident set size
 (``resource.getrusage(RUSAGE_SELF).ru_maxrss``). The same process at
 N = 1e3 is the baseline (interpreter, numpy, numba, xarray, compiled
-code); bytes per particle = (peak(N) - peak(1e3)) / N. ``--write`` also
+code); bytes per particle = (peak(N) - peak(1e3)) / N. ``--netcdf`` also
 writes the result to NetCDF (h5netcdf), as ``granmix simulate`` does.
 
 What a run holds per particle: the state, velocity and the time of its
@@ -68,17 +68,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1e6,1e7", help="particle numbers, comma-separated")
     parser.add_argument("--schemes", default="exact,paper")
-    parser.add_argument("--write", action="store_true",
-                        help="each measured run also writes its NetCDF")
+    parser.add_argument("--netcdf", action="store_true",
+                        help="each measured run also writes its NetCDF (not the results table: "
+                             "that is --out / --no-write)")
     add_arguments(parser, RESULTS)
     args = parser.parse_args()
     check_before_timing(parser, args)
     sizes = [int(float(x)) for x in args.sizes.split(",")]
     rows = []
     for scheme in args.schemes.split(","):
-        base = measure(1000, scheme, args.write)
+        base = measure(1000, scheme, args.netcdf)
         for n in sizes:
-            m = measure(n, scheme, args.write)
+            m = measure(n, scheme, args.netcdf)
             row = {
                 "scheme": scheme, "N": n,
                 "peak_run_MiB": m["run"] / 2**20,
@@ -98,7 +99,7 @@ def main() -> None:
     lines = [
         "# Memory per particle",
         "",
-        f"`python benchmarks/bench_memory.py --sizes {args.sizes}{' --write' if args.write else ''}` "
+        f"`python benchmarks/bench_memory.py --sizes {args.sizes}{' --netcdf' if args.netcdf else ''}` "
         f"on {now}, {platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}, numpy {numpy.__version__}.",
         "",
@@ -108,16 +109,16 @@ def main() -> None:
         "",
         "| scheme | N | baseline at N = 1e3 (MiB) | peak RSS (MiB) | run: bytes/particle | "
         + ("peak with NetCDF write (MiB) | write beyond the run's peak: bytes/particle | "
-           if args.write else "")
+           if args.netcdf else "")
         + "result Dataset: bytes/particle |",
-        "|---|---:|---:|---:|---:|" + ("---:|---:|" if args.write else "") + "---:|",
+        "|---|---:|---:|---:|---:|" + ("---:|---:|" if args.netcdf else "") + "---:|",
     ]
     for r in rows:
         lines.append(
             f"| {r['scheme']} | {r['N']:.0e} | {r['base_MiB']:.0f} | {r['peak_run_MiB']:.0f} | "
             f"{r['run_bytes_per_particle']:.1f} | "
             + (f"{r['peak_write_MiB']:.0f} | {r['write_extra_bytes_per_particle']:.1f} | "
-               if args.write else "")
+               if args.netcdf else "")
             + f"{r['dataset_bytes_per_particle']:.1f} |"
         )
     lines += [

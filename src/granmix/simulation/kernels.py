@@ -589,7 +589,6 @@ def run_paper(state, bounds, partner_w, friction, stat_var, noise, has_friction,
     """
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
     n = state.shape[0]
-    n_species = bounds.shape[0] - 1
     n_ring = ring.shape[0] // 2
     head = ints[0]
     whole_pairs = int(math.floor(pairs_per_step))
