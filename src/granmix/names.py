@@ -58,12 +58,17 @@ QUANTITIES: Mapping[str, tuple[str, str]] = MappingProxyType({
     "particle_species": ("species of each particle (1-based)", "1"),
     "histogram_speed": ("distribution of the speed |c| (histogram density; d > 1)", "1"),
     "histogram_speed_count": ("samples in each bin of |c| (d > 1)", "1"),
-    "histogram_c_batch_count": ("samples in each bin of c, per batch of snapshots (hard "
-                                "spheres: the histograms' batch-means errors)", "1"),
+    "histogram_v_batch_count": ("samples in each velocity bin, per batch of windows (the "
+                                "histograms' batch-means errors)", "1"),
+    "histogram_c_batch_count": ("samples in each bin of c, per batch of windows (hard "
+                                "spheres: of snapshots; the histograms' batch-means errors)",
+                                "1"),
+    "histogram_batch_samples": ("samples of the species in each batch whose histograms are "
+                                "counted", "1"),
     "histogram_batch_snapshots": ("snapshots in each batch whose histograms are counted "
                                   "(hard spheres)", "1"),
-    "histogram_speed_batch_count": ("samples in each bin of |c|, per batch of snapshots (hard "
-                                    "spheres, d > 1)", "1"),
+    "histogram_speed_batch_count": ("samples in each bin of |c|, per batch of windows (hard "
+                                    "spheres: of snapshots; d > 1)", "1"),
     "log_global_temperature": ("ln T_g of the physical velocities at a window edge (free cooling)",
                                "ln energy"),
     "velocity_doublings": ("times the state's velocities were doubled (free cooling: physical "
@@ -93,7 +98,8 @@ COORDINATES: Mapping[str, tuple[str, str]] = MappingProxyType({
     "time": ("centre of a measurement window", "time"),
     "time_edge": ("edge of a measurement window", "time"),
     "speed": ("speed |c| = |v| / c_scale (bin centre)", "1"),
-    "histogram_batch": ("batch of snapshots (1-based) whose histograms are counted", "1"),
+    "histogram_batch": ("batch of windows (hard spheres: of snapshots; 1-based, the "
+                        "replicas' in turn) whose histograms are counted", "1"),
     "component": ("velocity component (0-based)", "1"),
     "v": ("velocity (bin centre)", "velocity"),
     "c": ("rescaled velocity c = v / c_scale (bin centre)", "1"),

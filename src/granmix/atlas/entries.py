@@ -67,9 +67,8 @@ def _undecided_simulation(options: AtlasOptions) -> Check:
 POWER_LAW_UNDECIDED = (
     "undecided: the simulation runs this cooling state, but a power-law tail shows in the moments "
     "only as their divergence (in d = 1, f ~ c^-4 leaves <c^2> the only finite even moment, and "
-    "finite runs always give finite estimates), and the simulation's velocity histograms carry "
-    "Poisson errors, not batch-means errors, so a verdict within 4 standard errors on the shape "
-    "of f(c) would not mean what it says")
+    "finite runs always give finite estimates), and no exponent is fitted to the simulation's "
+    "histograms here (the 1D cooling state's entry fits its tail, from independent replicas)")
 
 
 def _power_law_undecided(options: AtlasOptions) -> Check:

@@ -67,6 +67,7 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from numbers import Real
+from types import SimpleNamespace
 from typing import Any, Iterator
 
 import numpy as np
@@ -236,10 +237,13 @@ class _Replica:
     """The arrays of one independent system (all owned, all checkpointed)."""
 
     names = ("state", "rng", "ring", "ints", "clock", "buffer", "fill", "sums", "counts",
-             "hist_v", "hist_c")
+             "hist_v", "hist_c", "hist_v_batches", "hist_c_batches")
     #: d-vector velocities or free cooling: also the histogram of |c| and the
     #: log-energies at the window edges
-    vector_names = names + ("hist_s", "log_energy")
+    vector_names = names + ("hist_s", "hist_s_batches", "log_energy")
+    #: the histograms counted over the whole run; ``NAME_batches`` (batches, S, bins) holds
+    #: each completed batch's counts of histogram NAME
+    histogram_names = ("hist_v", "hist_c", "hist_s")
 
     def __init__(self, **arrays):
         self.names = self.vector_names if "hist_s" in arrays else type(self).names
@@ -390,6 +394,9 @@ class Run:
                 f"for batches = {s.batches}; make sample_every smaller"
             )
         self.t_run = self.n_windows * self.window_dt
+        # the histograms are counted per batch of windows, for their batch-means errors
+        # (collision samples of a particle are correlated: Poisson errors would be too small)
+        self.histogram_edges = np.linspace(0, self.n_windows, s.batches + 1).round().astype(int)
         check_memory(self.memory_estimate(),
                      f"n_particles = {s.n_particles} x replicas = {s.replicas} "
                      f"({self.n_windows} measurement windows)")
@@ -408,6 +415,7 @@ class Run:
         self.time = 0.0            # exact: chunk boundary time reached
         self.steps = 0             # paper: steps done in the current phase
         self.windows_done = 0
+        self.histogram_batches_done = 0
         self.c_inv = np.ones(self.n_species)
         self.v_max = 1.0
         self.wall_time = 0.0
@@ -417,15 +425,18 @@ class Run:
         """Bytes the run will hold at its peak (a float: sizes may exceed any integer type).
 
         Per replica: velocities and last-update times (16 bytes a particle), the
-        window sums and counts, the two histograms; then the result beside them
-        (final velocities 8 + species labels 2 bytes a particle, the series), and
-        its NetCDF image, made in memory before it is written.
+        window sums and counts, the histograms (at most three) and their batches' counts;
+        then the result beside them (final velocities 8 + species labels 2 bytes a
+        particle, the series, the batches' counts), and its NetCDF image, made in memory
+        before it is written.
         """
         s = self.settings
         N, R, S, K = float(s.n_particles), float(s.replicas), self.n_species, self.K
         windows = float(self.n_windows)
-        per_replica = 16 * N + windows * S * (K + 1) * 8 + 2 * S * s.histogram_bins * 8
-        result = 8 * N * R + 2 * N + windows * S * (K + 1) * 8
+        per_replica = (16 * N + windows * S * (K + 1) * 8
+                       + 3 * (1 + s.batches) * S * s.histogram_bins * 8)
+        result = (8 * N * R + 2 * N + windows * S * (K + 1) * 8
+                  + 3 * R * s.batches * S * s.histogram_bins * 8)
         return R * per_replica + 2 * result
 
     # ---- set-up ------------------------------------------------------------
@@ -526,6 +537,8 @@ class Run:
                 fill=np.zeros(S + 1, dtype=np.int64), sums=np.zeros((run.n_windows, S, K)),
                 counts=np.zeros((run.n_windows, S), dtype=np.int64),
                 hist_v=np.zeros((S, B), dtype=np.int64), hist_c=np.zeros((S, B), dtype=np.int64),
+                hist_v_batches=np.zeros((s.batches, S, B), dtype=np.int64),
+                hist_c_batches=np.zeros((s.batches, S, B), dtype=np.int64),
             ))
         if run.mean_frame:
             for rep in run.replicas:
@@ -563,6 +576,9 @@ class Run:
                 counts=np.zeros((self.n_windows, S), dtype=np.int64),
                 hist_v=np.zeros((S, B), dtype=np.int64), hist_c=np.zeros((S, B), dtype=np.int64),
                 hist_s=np.zeros((S, B), dtype=np.int64),
+                hist_v_batches=np.zeros((s.batches, S, B), dtype=np.int64),
+                hist_c_batches=np.zeros((s.batches, S, B), dtype=np.int64),
+                hist_s_batches=np.zeros((s.batches, S, B), dtype=np.int64),
                 log_energy=np.full(self.n_windows + 1, np.nan),
             ))
         if self.mean_frame:
@@ -592,6 +608,7 @@ class Run:
             "time": self.time,
             "steps": self.steps,
             "windows_done": self.windows_done,
+            "histogram_batches_done": self.histogram_batches_done,
             "v_max": self.v_max,
             "wall_time": self.wall_time,
             "relaxation_time": self.relaxation_time,
@@ -646,12 +663,17 @@ class Run:
                 "(granmix simulate CONFIG --resume), or pass relaxation_time = "
                 "granmix.theory.relaxation_time(model)"
             )
+        if "histogram_batches_done" not in meta:
+            raise CheckpointError(
+                f"{path}: a checkpoint of an earlier granmix (its histograms are not counted "
+                "per batch of windows): it cannot be continued; run the simulation again")
         run = cls(model if model is not None else saved_model, saved_settings,
                   relaxation_time=relaxation_time)
         run.phase = meta["phase"]
         run.time = float(meta["time"])
         run.steps = int(meta["steps"])
         run.windows_done = int(meta["windows_done"])
+        run.histogram_batches_done = int(meta["histogram_batches_done"])
         run.v_max = float(meta["v_max"])
         run.wall_time = float(meta["wall_time"])
         run.c_inv = arrays["c_inv"]
@@ -729,7 +751,8 @@ class Run:
                 self._begin_measuring(self.t_equilibrate)
             return
         windows = int(span / self.window_dt)
-        if windows < 1 and self.time + span < self.t_end:
+        edge = self._next_histogram_edge()
+        if windows < 1 and self.time + span < self.window_t0 + edge * self.window_dt:
             # a window longer than a chunk's work: stop inside it, so that signals and
             # checkpoints wait for a chunk, not for a window (the kernel carries the
             # window's samples over, so the numbers do not change)
@@ -737,13 +760,16 @@ class Run:
             self._map(lambda rep: self._exact_kernel(rep, target, True))
             self.time = target
             inside = int((target - self.window_t0) / self.window_dt)
-            self.windows_done = max(self.windows_done, min(inside, self.n_windows - 1))
+            self.windows_done = max(self.windows_done, min(inside, edge - 1))
             return
-        last = min(self.windows_done + max(1, windows), self.n_windows)
+        # a chunk ends at the next batch edge at the latest (the histograms' batches)
+        last = min(self.windows_done + max(1, windows), edge)
         target = self.window_t0 + last * self.window_dt
         self._map(lambda rep: self._exact_kernel(rep, target, True))
         self.windows_done = last
         self.time = target
+        if last == edge:
+            self._count_histogram_batch()
         if last == self.n_windows:
             self._finish(self.t_end)
 
@@ -778,13 +804,38 @@ class Run:
                 self._begin_measuring(self.t_equilibrate)
             return
         total = self.n_windows * self.steps_per_window
-        steps = min(steps, total - self.steps)
+        # a chunk ends at the next batch edge at the latest (the histograms' batches)
+        edge_steps = self._next_histogram_edge() * self.steps_per_window
+        steps = min(steps, edge_steps - self.steps)
         first = self.steps
         self._map(lambda rep: self._paper_kernel(rep, steps, True, first))
         self.steps += steps
         self.windows_done = self.steps // self.steps_per_window
+        if self.steps == edge_steps:
+            self._count_histogram_batch()
         if self.steps >= total:
             self._finish(self.t_end)
+
+    def _next_histogram_edge(self) -> int:
+        """The window index that ends the histograms' current batch."""
+        return int(self.histogram_edges[self.histogram_batches_done + 1])
+
+    def _count_histogram_batch(self) -> None:
+        """Store the histograms' counts of the batch just completed (its samples still in
+        the buffers included: they belong to its windows)."""
+        b = self.histogram_batches_done
+        for rep in self.replicas:
+            source = rep
+            if rep.fill[:self.n_species].any():
+                source = SimpleNamespace(**{name: getattr(rep, name).copy() for name in (
+                    "buffer", "fill", "sums", "counts", *_Replica.histogram_names)
+                    if hasattr(rep, name)})
+                self._flush(source)
+            for name in _Replica.histogram_names:
+                if hasattr(rep, name):
+                    batches = getattr(rep, f"{name}_batches")
+                    batches[b] = getattr(source, name) - batches[:b].sum(axis=0)
+        self.histogram_batches_done = b + 1
 
     def _paper_kernel(self, rep: _Replica, steps: int, measure: bool, first: int) -> None:
         """``steps`` steps, the first being step ``first + 1`` of the current phase."""
@@ -993,7 +1044,7 @@ def simulate(model: Model, settings: SimulationSettings, *,
         ``temperature_ratio``, ``temperature_ratio_error`` (binary),
         ``moment``, ``moment_error`` (velocity^n), ``sonine``,
         ``sonine_error``, ``moment_series``, ``histogram_v`` (P(v), 1 /
-        velocity), ``histogram_c`` (f(c)), their ``_error`` (Poisson),
+        velocity), ``histogram_c`` (f(c)), their ``_error`` (batch means),
         ``final_velocity`` and ``particle_species``; attributes: the model,
         the settings, seed, scheme, wall time, collisions, provenance.
 

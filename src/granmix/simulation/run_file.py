@@ -30,7 +30,11 @@ time series
     ``moment_series`` (time, S, order; per window), ``sample_count`` (time, S).
 histograms
     ``histogram_v`` (S, v; P(v), 1/velocity) and ``histogram_c`` (S, c;
-    f(c)), with ``_error`` (Poisson) and ``_count`` (raw counts);
+    f(c)), with ``_error`` (batch means: the delete-one-batch jackknife over
+    the histograms counted per batch of windows, all replicas' batches pooled)
+    and ``_count`` (raw counts); ``histogram_v_batch_count`` and
+    ``histogram_c_batch_count`` (histogram_batch, S, bins) the counts of each
+    batch, ``histogram_batch_samples`` (histogram_batch, S) its samples;
     ``c_scale`` (S; velocity): c = v / c_scale.
 final state
     ``final_velocity`` (replica, particle), ``particle_species`` (particle; int16).
@@ -165,14 +169,20 @@ def run_dataset(run, replicas):
     c_edges = np.linspace(-s.histogram_c_max, s.histogram_c_max, bins + 1)
     hist_v = sum(rep.hist_v for rep in replicas)
     hist_c = sum(rep.hist_c for rep in replicas)
-    samples = series_counts.sum(axis=0).astype(float)  # all samples, in and out of range
+    # all samples, in and out of range (an unfinished run's histograms also hold those of
+    # the window it stopped in)
+    samples = sum(rep.counts.sum(axis=0) for rep in replicas).astype(float)
+    batch_samples, batch_hist = _histogram_batches(run, replicas)
     with np.errstate(invalid="ignore", divide="ignore"):
         # in d > 1 every sample adds d components to the histograms of v and c
         norm_v = 1.0 / (d * samples[:, None] * np.diff(v_edges)[None])
         norm_c = 1.0 / (d * samples[:, None] * np.diff(c_edges)[None])
         # a species with fraction 0 has no samples: NaN densities, without warnings
-        density_v, density_v_error = hist_v * norm_v, np.sqrt(hist_v) * norm_v
-        density_c, density_c_error = hist_c * norm_c, np.sqrt(hist_c) * norm_c
+        density_v, density_c = hist_v * norm_v, hist_c * norm_c
+    density_v_error = _histogram_density(batch_hist["hist_v"], d * batch_samples,
+                                         np.diff(v_edges))[1]
+    density_c_error = _histogram_density(batch_hist["hist_c"], d * batch_samples,
+                                         np.diff(c_edges))[1]
 
     c_centres = 0.5 * (c_edges[1:] + c_edges[:-1])
     if vector:
@@ -183,7 +193,9 @@ def run_dataset(run, replicas):
         effective = error_effective_samples(hist_s, s_centres, K, samples)
         with np.errstate(invalid="ignore", divide="ignore"):
             norm_s = 1.0 / (samples[:, None] * np.diff(s_edges)[None])
-            density_s, density_s_error = hist_s * norm_s, np.sqrt(hist_s) * norm_s
+            density_s = hist_s * norm_s
+        density_s_error = _histogram_density(batch_hist["hist_s"], batch_samples,
+                                             np.diff(s_edges))[1]
     else:
         effective = error_effective_samples(hist_c, c_centres, K, samples)
     reliable = effective >= RELIABLE_EFFECTIVE_SAMPLES
@@ -216,6 +228,9 @@ def run_dataset(run, replicas):
         "histogram_c": (("species", "c"), density_c),
         "histogram_c_error": (("species", "c"), density_c_error),
         "histogram_c_count": (("species", "c"), hist_c),
+        "histogram_v_batch_count": (("histogram_batch", "species", "v"), batch_hist["hist_v"]),
+        "histogram_c_batch_count": (("histogram_batch", "species", "c"), batch_hist["hist_c"]),
+        "histogram_batch_samples": (("histogram_batch", "species"), batch_samples),
         "c_scale": (("species",), 1.0 / c_inv),
         "final_velocity": ((("replica", "particle", "component") if vector
                             else ("replica", "particle")), final),
@@ -230,6 +245,8 @@ def run_dataset(run, replicas):
         data["histogram_speed"] = (("species", "speed"), density_s)
         data["histogram_speed_error"] = (("species", "speed"), density_s_error)
         data["histogram_speed_count"] = (("species", "speed"), hist_s)
+        data["histogram_speed_batch_count"] = (("histogram_batch", "species", "speed"),
+                                               batch_hist["hist_s"])
     if getattr(run, "cooling", False):
         data["cooling_rate"] = ((), cooling_rate[0])
         data["cooling_rate_error"] = ((), cooling_rate[1])
@@ -254,6 +271,7 @@ def run_dataset(run, replicas):
         # no "particle" coordinate: 8 bytes per particle for 0..N-1 (xarray gives the
         # same range on access); a run of N = 1e8 must fit in memory
         "replica": np.arange(len(replicas)),
+        "histogram_batch": np.arange(1, batch_samples.shape[0] + 1),
     }
     if vector:
         coords["speed"] = s_centres
@@ -648,6 +666,32 @@ def hard_sphere_dataset(result):
     if m.bath.friction > 0:
         attrs["bath_temperature"] = float(m.bath_temperature)
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _histogram_batches(run, replicas):
+    """The histograms' batches of a Maxwell run, all replicas' pooled in replica order:
+    ``(samples, counts)``, samples (batch, S) and counts ``{name: (batch, S, bins)}``.
+
+    The batches are the run's windows cut at ``run.histogram_edges`` (the moments' batches of
+    a finished run); an unfinished run's last batch is the part of its batch measured so
+    far, and a batch without samples is left out.
+    """
+    edges, done = run.histogram_edges, run.histogram_batches_done
+    names = [name for name in ("hist_v", "hist_c", "hist_s") if hasattr(replicas[0], name)]
+    samples, counts = [], {name: [] for name in names}
+    for rep in replicas:
+        for b in range(done):
+            samples.append(rep.counts[edges[b]:edges[b + 1]].sum(axis=0))
+            for name in names:
+                counts[name].append(getattr(rep, f"{name}_batches")[b])
+        if done < len(edges) - 1:  # the batch in progress: what the totals hold beyond
+            samples.append(rep.counts[edges[done]:].sum(axis=0))
+            for name in names:
+                counts[name].append(getattr(rep, name)
+                                    - getattr(rep, f"{name}_batches")[:done].sum(axis=0))
+    samples = np.array(samples, dtype=np.int64)
+    filled = samples.sum(axis=1) > 0
+    return samples[filled], {name: np.array(value)[filled] for name, value in counts.items()}
 
 
 def merged_histogram(counts, per_count, starts, stop, batch_counts=None, batch_snapshots=None):
