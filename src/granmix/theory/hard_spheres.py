@@ -69,7 +69,7 @@ import math
 import numpy as np
 from scipy import optimize
 
-from ..errors import ParameterError
+from ..errors import NoStationaryStateError, ParameterError
 from ..model import Model, hemisphere_moment
 
 __all__ = [
@@ -175,11 +175,25 @@ def _solve_log(equations, guesses, what: str) -> np.ndarray:
     for guess in guesses:
         solution = optimize.root(equations, np.log(guess), method="hybr", tol=1e-13)
         # "no further improvement" at a residual of rounding size is a solution
-        if np.all(np.abs(equations(solution.x)) < 1e-11):
+        residual = np.abs(equations(solution.x))
+        if np.all(residual < 1e-11):
             return np.exp(solution.x)
-        message = solution.message
+        # a "converged" run that ends off the solution (e.g. a temperature running off to
+        # infinity) says where it stopped, not that it converged
+        message = (f"the solver stopped at a residual of {residual.max():.2g}"
+                   if solution.success else solution.message)
     raise ParameterError(f"{what}: the approximation's equations have no solution found "
                          f"from the initial guesses ({message})")
+
+
+def _require_stationary(m: Model) -> None:
+    """White noise with every collision elastic: the noise heats for ever (no stationary
+    state: the equations would have none to find)."""
+    if (not m.is_cooling and m.bath.friction == 0
+            and all(r == 1 for row in m.restitution for r in row)):
+        raise NoStationaryStateError(
+            "no stationary state: friction = 0 with every restitution = 1 (the noise pumps "
+            "energy in and nothing removes it); make some restitution < 1 or friction > 0")
 
 
 def _hcs_guesses(m: Model) -> list[np.ndarray]:
@@ -212,6 +226,7 @@ def maxwellian_temperatures(model: Model) -> np.ndarray:
         Temperatures (energy), or their ratios to T in free cooling.
     """
     m = _require(model, "maxwellian_temperatures")
+    _require_stationary(m)
     n = m.n_species
     masses = np.array(m.masses)
     x = np.array(m.fractions)
@@ -292,8 +307,9 @@ def sonine_a2(model: Model, *, temperature: float | None = None) -> float:
     Free cooling: :math:`16(1-r)(1-2r^2)/[9 + 24d - r(41 - 8d) + 30r^2(1-r)]`;
     white noise: :math:`16(1-r)(1-2r^2)/[73 + 56d - 3r(35 + 8d) + 30r^2(1-r)]`;
     OU bath: between the two, depending on :math:`\\Gamma_a` against the collision
-    rate at the stationary temperature (``temperature``, default the Maxwellian
-    approximation's, :func:`maxwellian_temperatures`).
+    rate at the stationary temperature (``temperature``, default the first Sonine
+    approximation's own, :func:`sonine_temperatures`, as :func:`sonine_mixture_a2` uses:
+    identical species give the one species' value).
     """
     m = _one_species(model, "sonine_a2")
     d = m.dimension
@@ -305,7 +321,7 @@ def sonine_a2(model: Model, *, temperature: float | None = None) -> float:
         return top / ((d + 2) * (mu2_0 + mu2_1) - mu4_1)
     epsilon = 0.0
     if m.bath.friction > 0:
-        t = float(maxwellian_temperatures(m)[0]) if temperature is None else temperature
+        t = float(sonine_temperatures(m)[0]) if temperature is None else temperature
         v0 = math.sqrt(2 * t / m.masses[0])
         epsilon = m.species_friction[0] / (m.pair_rate_constant[0][0] * v0 * _k(d))
     return top / ((d + 2) * mu2_1 - (d + 2) * d * epsilon - mu4_1)
@@ -506,6 +522,7 @@ def sonine_temperatures(model: Model) -> np.ndarray:
     ndarray, shape (S,)
     """
     m = _require(model, "sonine_temperatures")
+    _require_stationary(m)
     n = m.n_species
     masses = np.array(m.masses)
     x = np.array(m.fractions)
