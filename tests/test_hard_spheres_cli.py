@@ -120,8 +120,11 @@ def test_theory_json_one_species_has_a2_and_the_sonine_cooling_rate(tmp_path, ca
     assert out["cooling_rate"]["approximation"] == "first Sonine approximation"
     assert out["reduced_cooling_rate"]["value"] == pytest.approx(zeta / 0.5, rel=1e-14)
     assert out["haff"]["t_0_at_unit_temperature"] == pytest.approx(2 / zeta, rel=1e-14)
-    # d = 3 one species, elastic limit of the Maxwellian collision frequency
-    assert out["collision_frequency"]["per_species"][0] == pytest.approx(
+    # one species: its own nu, first Sonine as the value; the Maxwellian one is, in d = 3,
+    # the elastic gas's 4 n sigma^2 sqrt(pi T / m)
+    assert out["collision_frequency"]["per_species"] == [out["collision_frequency"]["value"]]
+    assert out["collision_frequency"]["per_species_approximation"] == "first Sonine approximation"
+    assert hs.collision_frequencies(model, [1.0])[0, 0] == pytest.approx(
         4 * 0.5 * math.sqrt(math.pi), rel=1e-12)
 
 

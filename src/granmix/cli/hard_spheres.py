@@ -107,7 +107,9 @@ def theory_summary(model) -> dict[str, Any]:
                                   "definition": "zeta_a, dT_a/dt|coll = -zeta_a T_a (1/time"
                                                 + (", at T = 1)" if m.is_cooling else ")")},
         "collision_frequency": {"value": nu, "approximation": nu_label,
-                                "per_species": [float(v) for v in nu_a],
+                                # one species: its own nu, with the a_2 correction if any
+                                "per_species": [nu] if one else [float(v) for v in nu_a],
+                                "per_species_approximation": nu_label if one else MAXWELLIAN,
                                 "definition": "nu, collisions per particle per unit time"
                                               + (" at T = 1" if m.is_cooling else "")},
         "sonine_a2": ({"values": a2, "approximation": a2_label} if a2 is not None
@@ -126,12 +128,13 @@ def theory_summary(model) -> dict[str, Any]:
         zeta = hs.hcs_cooling_rate(m, 1.0)  # with the a_2 corrections
         zeta_max = hs.hcs_cooling_rate(m, 1.0, sonine=False)
         # a mixture's nu has no a_2 correction here: zeta / nu is first Sonine in zeta only
+        # (zeta / (n chi) and t_0 = 2 / zeta hold no nu)
         label = SONINE if one else f"{SONINE} (zeta; nu {MAXWELLIAN})"
         out["cooling_rate"] = {"value": zeta / nu, "approximation": label,
                                "maxwellian": zeta_max / float(np.dot(x, nu_a)),
                                "definition": "Lambda tau_c = zeta / nu (tau_c = 1/nu, the mean "
                                              "time between collisions of a particle)"}
-        out["reduced_cooling_rate"] = {"value": zeta / n_chi, "approximation": label,
+        out["reduced_cooling_rate"] = {"value": zeta / n_chi, "approximation": SONINE,
                                        "maxwellian": zeta_max / n_chi,
                                        "definition": "zeta / (n chi sqrt(T))"}
         out["reduced_collision_frequency"] = {"value": nu / n_chi, "approximation": nu_label,
@@ -139,7 +142,7 @@ def theory_summary(model) -> dict[str, Any]:
         out["haff"] = {"law": "T(t) = T(0) / (1 + t / t_0)^2, t_0 = 2 / zeta(T(0))",
                        # elastic spheres do not cool: t_0 is infinite
                        "t_0_at_unit_temperature": 2 / zeta if zeta > 0 else math.inf,
-                       "approximation": label,
+                       "approximation": SONINE,
                        "definition": "t_0 at T(0) = 1 (t_0 scales as 1/sqrt(T(0)))"}
     return out
 
@@ -175,7 +178,8 @@ def theory_table(summary: dict[str, Any]) -> str:
         ["cooling rate zeta_a" + (" (T = 1)" if cooling else ""),
          *map(_fmt, summary["partial_cooling_rates"]["values"]), MAXWELLIAN],
         ["collisions nu_a" + (" (T = 1)" if cooling else ""),
-         *map(_fmt, summary["collision_frequency"]["per_species"]), MAXWELLIAN],
+         *map(_fmt, summary["collision_frequency"]["per_species"]),
+         summary["collision_frequency"]["per_species_approximation"]],
     ]
     a2 = summary["sonine_a2"]
     rows.append(["a_2", *(map(_fmt, a2["values"]) if a2["values"] is not None
@@ -239,7 +243,21 @@ def settings_from_config(config: dict[str, Any]):
     values = hard_sphere_settings_values(
         config.get("simulation", {}),
         where=lambda key, value: f"[simulation] {key} = {value!r} ({simulation_flag(key)})")
-    return HardSphereSettings(**values)
+    try:
+        return HardSphereSettings(**values)
+    except ParameterError as error:
+        raise ParameterError(_named_as_in_the_config(str(error))) from None
+
+
+def _named_as_in_the_config(message: str) -> str:
+    """A ``HardSphereSettings`` message with its setting named by its ``[simulation]`` key,
+    as the user wrote it (``run`` is ``t_run``, ``equilibrate`` ``t_equilibrate``)."""
+    from ..config import HARD_SPHERE_SETTINGS
+
+    for key, name in HARD_SPHERE_SETTINGS.items():
+        if key != name and message.startswith(f"{name} = "):
+            return key + message[len(name):].replace(f"({name} / ", f"({key} / ")
+    return message
 
 
 # --------------------------------------------------------------------------
