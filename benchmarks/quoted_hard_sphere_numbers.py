@@ -159,13 +159,13 @@ def mixture_hcs_seeds():
 
 
 def driven_mixture_seeds():
-    header("binary m2/m1 = 4, r = 0.5, driven, seeds 60-63 (README 'Driven, ...' sentence; docstring "
+    header("binary m2/m1 = 4, r = 0.5, driven, seeds 60-67 (README 'Driven, ...' sentence; docstring "
            "of test_driven_binary_against_the_first_sonine_approximation)")
     for label, bath in (("white noise", dict(noise=1.0)),
                         ("OU bath", dict(friction=1.0, bath_temperature=1.0))):
         model = binary(0.5, 4.0, **bath)
         values, errors = [], []
-        for seed in range(60, 64):
+        for seed in range(60, 68):
             result = simulate_hard_spheres(model, settings(n_particles=10_000, equilibrate=20,
                                                            run=200, sample_every=1, batches=20,
                                                            seed=seed))

@@ -218,8 +218,11 @@ def test_simulate_writes_a_self_describing_run_file_and_show_sets_the_theory_bes
     assert ds.attrs["acceptance_rate"] == ds.attrs["n_collisions"] / ds.attrs["candidates"]
     assert ds.attrs["violation_rate"] == ds.attrs["violations"] / ds.attrs["n_collisions"]
     assert json.loads(ds.attrs["provenance"])["granmix_version"]
-    assert ds.attrs["collisions_run_measured"] == 30 and ds.attrs["durations_unit"] == \
-        "collisions per particle"
+    # the collisions per particle counted while measuring: a driven run's snapshots are
+    # sample_every / nu apart in time, so about the 30 asked for
+    assert ds.attrs["collisions_run_measured"] == 2 * ds.attrs["n_collisions"] / 600
+    assert abs(ds.attrs["collisions_run_measured"] / 30 - 1) < 0.1
+    assert ds.attrs["durations_unit"] == "collisions per particle"
     for name in ("temperature", "temperature_ratio", "moment", "sonine", "cooling_rate",
                  "reduced_cooling_rate", "reduced_collision_frequency"):
         assert np.all(ds[f"{name}_error"].values > 0), name

@@ -53,31 +53,33 @@ def test_binary_hcs_against_the_first_sonine_approximation():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("bath, measured", [
-    (dict(noise=1.0), [0.00061, 0.00188, 0.00056, 0.00092]),
-    (dict(friction=1.0, bath_temperature=1.0), [0.00018, 0.00042, 0.00008, 0.00006])])
+    (dict(noise=1.0), [0.00038, 0.00078, 0.00148, 0.00044]),
+    (dict(friction=1.0, bath_temperature=1.0), [0.00027, 0.00021, 0.00001, 0.00064])])
 def test_driven_binary_against_the_first_sonine_approximation(bath, measured):
     """d = 3, m_2/m_1 = 4, x_1 = 1/2, equal diameters, r = 0.5, white noise (D = 1, the
-    model's noise on the momentum) or the OU bath (Gamma = T_b = 1); 4 seeds (60-63), each
+    model's noise on the momentum) or the OU bath (Gamma = T_b = 1); 8 seeds (60-67), each
     N = 10000, 20 + 200 collisions per particle; errors: the runs' batch-means errors
-    combined. Measured (T_1, T_2, a_2^(1), a_2^(2)):
+    combined. Measured (T_1, T_2, a_2^(1), a_2^(2);
+    ``benchmarks/quoted_hard_sphere_numbers.py --only driven_mixture_seeds``):
 
-    * white noise: 0.96703, 0.85284, 0.04472, 0.01457 (+- 0.00070, 0.00082, 0.00061,
-      0.00080) against the first Sonine approximation's 0.96642, 0.85472, 0.04416, 0.01549;
-      the Maxwellian approximation's T_1 = 0.97512 is 0.8 % (11.6 errors) off;
-    * OU bath: 0.56232, 0.51306, 0.02432, 0.01074 (+- 0.00031, 0.00047, 0.00047, 0.00053)
-      against 0.56250, 0.51348, 0.02424, 0.01069; the Maxwellian T_1 = 0.56409 is 0.3 %
-      (5.8 errors) off.
+    * white noise: 0.96680, 0.85395, 0.04268, 0.01593 (+- 0.00045, 0.00053, 0.00036,
+      0.00048) against the first Sonine approximation's 0.96642, 0.85472, 0.04416, 0.01549;
+      the Maxwellian approximation's T_1 = 0.97512 is 0.9 % (18.7 errors) off;
+    * OU bath: 0.56277, 0.51369, 0.02423, 0.01005 (+- 0.00022, 0.00029, 0.00032, 0.00041)
+      against 0.56250, 0.51348, 0.02424, 0.01069; the Maxwellian T_1 = 0.56409 is 0.2 %
+      (6.1 errors) off.
 
-    ``measured`` are these deviations (the bath margin of 7 standard deviations; with 6,
-    the same stream gave white noise 0.96606, 0.85322, 0.04331, 0.01453 and OU bath
-    0.56199, 0.51276, 0.02430, 0.01171). The kernel before the second random stream gave
-    white noise 0.96763, 0.85475, 0.04304, 0.01504; OU bath 0.56282, 0.51331, 0.02427,
-    0.01003, within 2.1 combined errors of the above.
+    ``measured`` are these deviations. The snapshots' spacing from the rate of the whole
+    equilibration, not its last quarter (4 seeds, 60-63), gave white noise 0.96703,
+    0.85284, 0.04472, 0.01457 and OU bath 0.56232, 0.51306, 0.02432, 0.01074 (+- 0.00031,
+    0.00047, 0.00047, 0.00053): the same 4 seeds now give an OU T_1 of 0.56305 +- 0.00025,
+    which left the Maxwellian approximation farther off than the first Sonine by 1.99
+    errors where the test asks for 2, so the test takes 8 seeds.
     The tolerances are the measured deviations (``measured``) plus 3 errors."""
     model = Model.hard_spheres(masses=[1.0, 4.0], fractions=[0.5, 0.5], restitution=0.5,
                                diameters=[1.0, 1.0], density=1.0, **bath)
     values, errors = [], []
-    for seed in range(60, 64):
+    for seed in range(60, 68):
         result = simulate_hard_spheres(model, HardSphereSettings(
             n_particles=10_000, equilibrate=20, run=200, sample_every=1, batches=20, seed=seed))
         assert result.violations == 0
@@ -88,6 +90,6 @@ def test_driven_binary_against_the_first_sonine_approximation(bath, measured):
     theory = np.concatenate([sonine_temperatures(model), sonine_mixture_a2(model)])
     assert np.all(np.abs(mean - theory) <= np.array(measured) + 3 * error), (mean, error, theory)
     # the a_2 corrections matter: the Maxwellian T_1 is farther off, by more than 2 errors
-    # (measured: 11.6 errors with white noise, 5.8 with the OU bath)
+    # (measured: 18.7 errors with white noise, 6.1 with the OU bath)
     maxwellian = maxwellian_temperatures(model)
     assert abs(mean[0] - maxwellian[0]) > abs(mean[0] - theory[0]) + 2 * error[0]

@@ -424,3 +424,49 @@ def test_a_long_free_cooling_run_keeps_its_centre_of_mass_at_rest():
     centre = run.st.particle_mass @ run.v / run.st.particle_mass.sum()
     assert np.linalg.norm(centre) < 1e-12, centre
     assert 0.8 < result.cooling_rate[0] / hcs_cooling_rate(model, 1.0) < 1.25
+
+
+def test_a_run_warns_where_it_did_not_measure_a_stationary_state():
+    """What the run itself can tell: a stationary driven gas warns of nothing and counts the
+    collisions it measured (close to those asked for: its snapshots are spaced by the rate
+    of the equilibration's last quarter); a nearly elastic gas in white noise, which relaxes
+    over ~ 100 collisions per particle, measured with the default 20 of equilibration warns
+    that its collision rate moved and its batch means are correlated; in a weak bath the
+    centre of mass's share of a cold heavy species' T_a (a finite-N effect) warns; and an
+    elastic gas in white noise, which has no stationary state, is refused."""
+    import warnings
+
+    from granmix.errors import NoStationaryStateError
+
+    settings = HardSphereSettings(n_particles=2000, seed=3)
+    steady = (Model.hard_spheres(masses=[1, 4], fractions=[0.5, 0.5], restitution=0.8,
+                                 diameters=[1, 1], density=1, friction=1, bath_temperature=1),
+              # from T = 1 up to its stationary T within the equilibration: the rate
+              # over all of it spaced the snapshots for 228 collisions per particle
+              Model.hard_spheres(masses=[1], fractions=[1], restitution=0.9, diameters=[1],
+                                 density=1, friction=0, noise=1, dimension=2))
+    for model in steady:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            result = simulate_hard_spheres(model, settings)
+        assert abs(result.extra["run_collisions"] / 200 - 1) < 0.05
+        assert result.extra["run_collisions"] == 2 * result.collisions / 2000
+
+    nearly_elastic = Model.hard_spheres(masses=[1], fractions=[1], restitution=0.99,
+                                        diameters=[1], density=1, friction=0, noise=1)
+    with pytest.warns(UserWarning) as caught:
+        simulate_hard_spheres(nearly_elastic, settings)
+    messages = " | ".join(str(w.message) for w in caught)
+    assert "the collision rate changed" in messages and "t_equilibrate longer" in messages
+    assert "successive batch means are correlated" in messages
+
+    weak_bath = Model.hard_spheres(masses=[1, 4], fractions=[0.5, 0.5], restitution=0.5,
+                                   diameters=[1, 1], density=1, friction=0.01,
+                                   bath_temperature=1)
+    with pytest.warns(UserWarning, match="the centre of mass carries about 2 % of species 2"):
+        simulate_hard_spheres(weak_bath, settings)
+
+    heating = Model.hard_spheres(masses=[1], fractions=[1], restitution=1, diameters=[1],
+                                 density=1, friction=0, noise=1)
+    with pytest.raises(NoStationaryStateError, match="no stationary state"):
+        simulate_hard_spheres(heating, settings)

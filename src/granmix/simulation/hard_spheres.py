@@ -79,9 +79,9 @@ from pathlib import Path
 import numpy as np
 from numba import int64, njit, uint64
 
-from ..errors import CheckpointError, OutputError, ParameterError
+from ..errors import CheckpointError, NoStationaryStateError, OutputError, ParameterError
 from ..model import Model, hemisphere_moment, model_from_description, species_counts
-from .estimators import jackknife, stationary_estimates
+from .estimators import check_batches, jackknife, stationary_estimates
 from .intrinsics import prefetch_row
 from .rng import exponential, next_u64, normal_pair, seed_states, uniform
 
@@ -821,8 +821,8 @@ class HardSphereRun:
     ARRAYS = ("v", "tlast", "w", "clock", "counters", "cooling", "frame", "bound_speed", "rng",
               "sums", "rates", "hist_c", "hist_speed", "c_scale")
     #: the scalars of a checkpoint (its ``meta``, with the model and the settings)
-    SCALARS = ("phase", "done_eq", "snapshots_done", "t_eq0", "nu", "dt_chunk", "log_scale",
-               "scaled_physical_time", "wall_time")
+    SCALARS = ("phase", "done_eq", "snapshots_done", "t_eq0", "done_eq0", "nu", "dt_chunk",
+               "log_scale", "scaled_physical_time", "wall_time")
 
     def __init__(self, model: Model, settings: HardSphereSettings, *, fresh: bool = True):
         if not isinstance(model, Model) or not model.is_hard_spheres:
@@ -830,6 +830,12 @@ class HardSphereRun:
                                  "hard-sphere kernel")
         if not isinstance(settings, HardSphereSettings):
             raise ParameterError(f"settings = {settings!r}: expected a HardSphereSettings")
+        if (model.bath.friction == 0 and model.bath.noise > 0
+                and all(r == 1 for row in model.restitution for r in row)):
+            raise NoStationaryStateError(
+                "no stationary state: friction = 0 with every restitution = 1 (the noise pumps "
+                "energy in and nothing removes it), so there is nothing stationary to measure; "
+                "make some restitution < 1 or friction > 0")
         self.model, self.settings = model, settings
         self.st = st = _State(model, settings)
         n, d = st.n, st.d
@@ -840,7 +846,10 @@ class HardSphereRun:
         self.phase = "equilibrate"
         self.done_eq = 0
         self.snapshots_done = 0
+        # the collision rate nu that spaces a driven run's snapshots is measured from
+        # (t_eq0, done_eq0) to the equilibration's end
         self.t_eq0 = 0.0
+        self.done_eq0 = 0
         self.nu = math.nan
         self.dt_chunk = math.nan
         # v_sim = e^log_scale v_physical; the physical time is kept in units of the current
@@ -962,12 +971,17 @@ class HardSphereRun:
         return done
 
     def _equilibrate_chunk(self) -> None:
+        if not self.st.cooling and self.done_eq <= 0.75 * self.target_eq:
+            # a driven gas relaxes from its initial temperature: its rate over the last
+            # quarter of the equilibration, not over the transient (free cooling runs at the
+            # reference temperature throughout: its whole equilibration)
+            self.t_eq0, self.done_eq0 = float(self.clock[0]), self.done_eq
         self.done_eq += self._events(np.inf, min(self.per_chunk, self.target_eq - self.done_eq))
         self._end_chunk(measure=False)
         if self.done_eq >= self.target_eq:
             n = self.st.n
             # in free cooling: at the reference temperature, rescaled
-            self.nu = 2 * self.done_eq / (n * (self.clock[0] - self.t_eq0))
+            self.nu = 2 * (self.done_eq - self.done_eq0) / (n * (self.clock[0] - self.t_eq0))
             self.dt_chunk = self.settings.sample_every / self.nu
             self.counters[:] = 0
             self.phase = "measure"
@@ -1074,9 +1088,11 @@ class HardSphereRun:
                                                  checkpoint_every=settings.checkpoint_every)
         # earlier versions drew from one random stream (no bounds "w" stored) or kept the
         # histograms without batches
-        if "w" not in arrays or arrays.get("hist_c", np.empty((0, 0, 0))).ndim == 2:
+        if ("w" not in arrays or arrays.get("hist_c", np.empty((0, 0, 0))).ndim == 2
+                or "done_eq0" not in meta):
             raise CheckpointError(f"{path}: a hard-sphere checkpoint of an earlier granmix (one "
-                                  "random stream, or histograms not kept per batch); this "
+                                  "random stream, histograms not kept per batch, or the "
+                                  "snapshots' spacing from the whole equilibration); this "
                                   "version cannot continue it (start the run again)")
         run = cls(model if model is not None else saved_model, saved_settings, fresh=False)
         n, d = run.st.n, run.st.d
@@ -1098,6 +1114,50 @@ class HardSphereRun:
         return run
 
     # ---- the estimates -------------------------------------------------------
+    def _check_stationary(self, batch_mu2, batch_rates, temperatures, errors) -> None:
+        """Warn where the measurement was not of a stationary state, or its batches were
+        too short for independent batch means.
+
+        ``batch_mu2`` (B, S) the batches' mean :math:`|\\mathbf v|^2` per species: a lag-1
+        correlation above 3 / sqrt(B) warns (:func:`check_batches`). ``batch_rates`` (B, 2)
+        each batch's collisions and time (free cooling: its integral of sqrt T): a
+        collision rate whose mean over the second half of the batches differs from the
+        first half's by more than 4 standard errors (from the batches' scatter) warns
+        that the gas was still relaxing. With friction, the total momentum comes to
+        equipartition with the bath, :math:`(\\sum_a N_a m_a)\\langle V^2\\rangle = d\\,T_b`,
+        slowly (at the rate :math:`N\\Gamma/\\sum_a N_a m_a`), adding about
+        :math:`m_a T_b / \\sum_b N_b m_b` to a species' measured :math:`T_a`
+        (``temperatures``, with their ``errors``): a finite-N effect larger than two
+        standard errors warns.
+        """
+        st = self.st
+        if st.has_friction:
+            t_bath = float(self.model.as_float().bath_temperature)
+            excess = st.masses * t_bath / float(st.counts @ st.masses)
+            a = int(np.argmax(excess / np.asarray(errors)))
+            if excess[a] > 2 * errors[a]:
+                warnings.warn(
+                    f"the centre of mass carries about {100 * excess[a] / temperatures[a]:.2g} % "
+                    f"of species {a + 1}'s T_a ({excess[a] / errors[a]:.2g} standard errors): "
+                    "the total momentum comes to equipartition with the bath "
+                    "(at T_b), slowly, a finite-N effect that the N -> infinity theory has not "
+                    "and that batch means may not resolve; use more particles (it falls as "
+                    "1/N)", stacklevel=3)
+        n_batches = batch_mu2.shape[0]
+        if n_batches >= 4:
+            rate = batch_rates[:, 0] / batch_rates[:, 1]
+            first, second = rate[:n_batches // 2], rate[n_batches // 2:]
+            error = math.sqrt(first.var(ddof=1) / first.size + second.var(ddof=1) / second.size)
+            change = second.mean() - first.mean()
+            if error > 0 and abs(change) > 4 * error:
+                warnings.warn(
+                    f"the collision rate changed by {100 * change / first.mean():+.2g} % "
+                    f"({change / error:+.1f} standard errors) from the first to the second "
+                    "half of the measurement: the gas was still relaxing, so the estimates "
+                    "are not of its stationary state; make t_equilibrate longer",
+                    stacklevel=3)
+        check_batches(batch_mu2[None], math.nan, None, stacklevel=3)
+
     def result(self) -> HardSphereResult | None:
         """The estimates over the snapshots so far (None before two snapshots)."""
         snapshots = self.snapshots_done
@@ -1131,6 +1191,8 @@ class HardSphereRun:
         moments = stationary_estimates(batch_sums, batch_counts, np.ones(len(masses)), masses,
                                        self.K, dimension=d)
         rate_sums = np.array([rates[idx].sum(axis=0) for idx in batch])
+        self._check_stationary(batch_sums[..., 0] / batch_counts, rate_sums[:, 0, :2],
+                               t_est, t_err)
         ones = np.ones((n_batches, 1))
         nu_est = jackknife(lambda s, c: 2 * s[..., 0, 0] / (n * s[..., 0, 1]), rate_sums, ones)
         zeta_est = per_collision = None
@@ -1160,7 +1222,9 @@ class HardSphereRun:
             extra={"bound_speed": self.bound_speed.copy(), "counts": st.counts.copy(),
                    "bound_scheme": BOUND_SCHEME,
                    "equilibrate_collisions": self.equilibration_length,
-                   "run_collisions": snapshots * settings.sample_every,
+                   # collisions per particle while measuring, as counted (a driven run's
+                   # snapshots are sample_every / nu apart in time, nu from equilibrating)
+                   "run_collisions": 2 * float(rates[:, 0, 0].sum()) / n,
                    "measured_time": snapshots * self.dt_chunk,
                    "nu_equilibration": self.nu},
             moments=moments["moment"], sonine=moments["sonine"],

@@ -524,7 +524,9 @@ def hard_sphere_dataset(result):
         ``bound_factor``, ``candidates``, ``n_collisions``, ``violations``,
         ``acceptance_rate`` (collisions per candidate), ``violation_rate`` (violations per
         collision), durations in collisions per particle (``collisions_equilibrate``,
-        ``collisions_run_measured``, ``sample_every``), ``physical_time`` (inf past the
+        ``collisions_run_measured`` as counted while measuring: with a bath the snapshots
+        are ``sample_every`` / nu apart in time, nu from the equilibration's last quarter,
+        so about the ``t_run`` asked for; ``sample_every``), ``physical_time`` (inf past the
         float64 range), ``log_physical_time`` (its natural logarithm, finite) and
         ``log_velocity_scale`` (free cooling: simulated velocities are
         e^log_velocity_scale times the physical ones), ``snapshots``, and as in a Maxwell
