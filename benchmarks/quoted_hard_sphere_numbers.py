@@ -19,6 +19,7 @@ import argparse
 import math
 import sys
 import time
+import warnings
 
 import numpy as np
 
@@ -219,8 +220,36 @@ def forced_violations():
     print(f"violation rate {result.violation_rate:.3f} (the test needs 0 < it < 0.2)")
 
 
+def relaxing_and_finite_n():
+    header("what the run warns of (README 'A run warns where ...'; "
+           "test_a_run_warns_where_it_did_not_measure_a_stationary_state)")
+    # r = 0.99, white noise: its stationary T measured equilibrated, then the defaults
+    model = Model.hard_spheres(masses=[1.0], restitution=0.99, diameters=[1.0], density=1.0,
+                               noise=1.0)
+    long = simulate_hard_spheres(model, settings(n_particles=5000, equilibrate=3000, run=2000,
+                                                 seed=4))
+    stationary = long.temperatures[0][0]
+    print(f"r = 0.99, white noise, N = 5000, 3000 + 2000 collisions per particle, seed 4: "
+          f"T = {stationary:.4f} +- {long.temperatures[1][0]:.4f}")
+    for seed in range(1, 5):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            result = simulate_hard_spheres(model, settings(n_particles=2000, seed=seed))
+        t, e = result.temperatures[0][0], result.temperatures[1][0]
+        print(f"r = 0.99, white noise, defaults, seed {seed}: T = {t:.3f} +- {e:.3f}, "
+              f"{(t - stationary) / e:+.1f} errors from {stationary:.4f}; "
+              f"{result.extra['run_collisions']:.0f} collisions per particle measured")
+    model = binary(0.5, 4.0, friction=0.01, bath_temperature=1.0)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        simulate_hard_spheres(model, settings(n_particles=2000, seed=3))
+    print("m2/m1 = 4, r = 0.5, Gamma = 0.01, N = 2000, seed 3: "
+          + " | ".join(str(w.message) for w in caught))
+
+
 BLOCKS = (readme_python_example, one_species_hcs, binary_hcs_pins, white_noise_one_species,
-          mixture_hcs_seeds, driven_mixture_seeds, elastic_mixture_seeds, forced_violations)
+          mixture_hcs_seeds, driven_mixture_seeds, elastic_mixture_seeds, forced_violations,
+          relaxing_and_finite_n)
 
 
 def main() -> None:
