@@ -1,0 +1,176 @@
+"""A new user's first afternoon with the hard-sphere kernel: what went wrong on the way.
+
+Each test pins one behaviour found by using the command line as a user would (small runs),
+and states what was expected instead. They fail until the behaviour is mended.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from granmix.cli import main
+from shared import HARD_SPHERE_TOML
+
+SMALL = """\
+[simulation]
+n_particles = 600
+t_equilibrate = 3
+t_run = 30
+batches = 10
+seed = 5
+"""
+
+ONE_SPECIES_HCS = ["--kernel", "hard_spheres", "--masses", "1", "--fractions", "1",
+                   "--diameters", "1", "--density", "1", "--restitution", "0.9",
+                   "--dimension", "3", "--friction", "0", "--noise", "0"]
+
+
+def one_line_error(capsys, code, expected):
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.startswith("granmix: error: ") and err.count("\n") == 1, err
+    assert expected in err, err
+    assert "Traceback" not in err
+
+
+@pytest.fixture
+def mixture(tmp_path):
+    path = tmp_path / "spheres.toml"
+    path.write_text(HARD_SPHERE_TOML + SMALL)
+    return path
+
+
+@pytest.mark.integration
+def test_the_printed_resume_line_of_a_run_with_flags_resumes_it(tmp_path):
+    """Ctrl-C on `simulate CONFIG --n-particles N --t-run T --out run.nc` prints
+    `granmix simulate CONFIG --out run.nc --resume run.nc.ckpt`: the flags are dropped, and
+    that command, run as printed, is refused ("the checkpoint was written with different
+    settings"). The printed line must finish the run (the Maxwell kernel does the same)."""
+    config = tmp_path / "spheres.toml"
+    config.write_text(HARD_SPHERE_TOML + SMALL)
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    command = [sys.executable, "-m", "granmix", "simulate", str(config), "--out",
+               str(tmp_path / "run.nc"), "--n-particles", "4000", "--t-run", "10000"]
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, env=env,
+                               cwd=tmp_path)
+    for line in process.stderr:
+        if "measuring" in line:
+            break
+    time.sleep(0.3)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 128 + signal.SIGINT, err
+    resume = next(line for line in err.splitlines() if "resume with:" in line)
+    argv = resume.split("resume with: granmix ")[1].split()
+    finish = subprocess.run([sys.executable, "-m", "granmix", *argv, "--quiet"], env=env,
+                            cwd=tmp_path, timeout=600, stderr=subprocess.PIPE, text=True)
+    assert finish.returncode == 0, (resume, finish.stderr)
+    assert (tmp_path / "run.nc").is_file()
+
+
+def test_a_sweep_of_diameters_lists_of_unequal_length_is_one_line(tmp_path, capsys):
+    """`diameters = [[1.0], [1.0, 2.0]]` as an axis of a binary mixture ended in a numpy
+    traceback (exit 1: "setting an array element with a sequence")."""
+    path = tmp_path / "sweep.toml"
+    path.write_text(HARD_SPHERE_TOML + "[sweep]\ndiameters = [[1.0], [1.0, 2.0]]\n")
+    one_line_error(capsys, main(["sweep", str(path), "--out", str(tmp_path / "s.nc"),
+                                 "--quiet", "--serial"]), "diameters")
+
+
+def test_plot_sel_with_a_value_that_is_not_a_number_is_one_line(tmp_path, capsys):
+    """`granmix plot S.nc ... --sel density=abc` (or `--sel diameters=1,2`, the natural
+    way to pick a diameters list) ended in a traceback (exit 1: "could not convert string
+    to float")."""
+    path = tmp_path / "sweep.toml"
+    path.write_text(HARD_SPHERE_TOML + "[sweep]\nr = [0.5, 0.9]\ndensity = [0.5, 1.0]\n")
+    assert main(["sweep", str(path), "--out", str(tmp_path / "s.nc"), "--quiet",
+                 "--serial"]) == 0
+    capsys.readouterr()
+    one_line_error(capsys, main(["plot", str(tmp_path / "s.nc"), "--x", "r", "--y",
+                                 "temperature_ratio_maxwellian", "--sel", "density=abc",
+                                 "--out", str(tmp_path / "p.png")]), "--sel")
+
+
+def test_one_species_in_free_cooling_shows_no_infinite_deviation(capsys):
+    """One species in the HCS: T_a / T is 1 by definition, error 0, and the table printed
+    `T_a / T  1  1 +- 0  1  +inf  Maxwellian approximation` (the JSON says null). A z of an
+    identity is no deviation: leave it out (or the row)."""
+    assert main(["simulate", *ONE_SPECIES_HCS, "--n-particles", "600", "--t-equilibrate", "3",
+                 "--t-run", "30", "--batches", "10", "--seed", "5", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "inf" not in out, out
+
+
+def test_elastic_hard_spheres_in_white_noise_say_there_is_no_stationary_state(capsys):
+    """r = 1, friction 0: the noise heats for ever. The Maxwell kernel says "no stationary
+    state ... make some restitution < 1 or friction > 0"; the hard-sphere theory said
+    `temperatures = [nan, nan]: expected 2 positive temperatures, one per species` (one
+    species: an overflow warning, then `[inf]`), naming nothing the user set."""
+    code = main(["theory", "--kernel", "hard_spheres", "--masses", "1,4", "--fractions",
+                 "0.5,0.5", "--diameters", "1,1", "--density", "1", "--restitution", "1",
+                 "--friction", "0", "--noise", "1", "--dimension", "3"])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "stationary" in err and "nan" not in err, err
+
+
+def test_elastic_hard_spheres_in_white_noise_are_not_simulated_as_stationary(capsys):
+    """The same model simulated printed `T_a 1  11.3723 +- 0.97` etc. (the temperature grew
+    all run long), exit 0, no warning: a stationary estimate of a state that does not exist.
+    The Maxwell kernel refuses it in one line."""
+    code = main(["simulate", "--kernel", "hard_spheres", "--masses", "1,4", "--fractions",
+                 "0.5,0.5", "--diameters", "1,1", "--density", "1", "--restitution", "1",
+                 "--friction", "0", "--noise", "1", "--dimension", "3", "--n-particles", "600",
+                 "--t-run", "30", "--batches", "10", "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 or "stationary" in err, err
+
+
+@pytest.mark.parametrize("argv, name", [
+    (["--t-run", "0"], "t_run"),
+    (["--t-equilibrate=-1"], "t_equilibrate"),
+    (["--t-run", "5"], "t_run"),  # fewer snapshots than batches
+])
+def test_a_bad_duration_is_named_as_the_user_wrote_it(mixture, capsys, argv, name):
+    """`--t-run 0` answered `run = 0.0: expected a finite number > 0` (and --t-equilibrate
+    `equilibrate = ...`): the Python API's names, not the flag's or the config key's, which
+    the Maxwell kernel uses (`t_run = 0.0: must be > 0`)."""
+    one_line_error(capsys, main(["simulate", str(mixture), "--quiet", *argv]), name)
+
+
+def test_one_species_a2_is_that_of_two_identical_species_in_an_ou_bath(capsys):
+    """Identical species are one species. In the OU bath (Gamma = T_b = 1, r = 0.9, d = 3)
+    `granmix theory` printed a_2 = -0.006110395972 for one species (van Noije & Ernst at the
+    Maxwellian temperature) but -0.006110660003 for two identical species (solved with the
+    first Sonine temperature, which both print: 0.8303268797)."""
+    common = ["--kernel", "hard_spheres", "--density", "1", "--restitution", "0.9",
+              "--dimension", "3", "--friction", "1", "--bath-temperature", "1", "--json"]
+    assert main(["theory", *common, "--masses", "1", "--fractions", "1",
+                 "--diameters", "1"]) == 0
+    one = json.loads(capsys.readouterr().out)
+    assert main(["theory", *common, "--masses", "1,1", "--fractions", "0.3,0.7",
+                 "--diameters", "1,1"]) == 0
+    two = json.loads(capsys.readouterr().out)
+    assert one["temperatures_first_sonine"]["values"][0] == pytest.approx(
+        two["temperatures_first_sonine"]["values"][0], rel=1e-12)
+    assert one["sonine_a2"]["values"][0] == pytest.approx(two["sonine_a2"]["values"][0],
+                                                          rel=1e-9)
+
+
+def test_the_collision_frequency_per_species_has_the_approximation_its_label_says(capsys):
+    """One species: `collision_frequency` is labelled "first Sonine approximation", its
+    `value` is (3.13220 in d = 2, OU bath), but its `per_species` is the Maxwellian
+    approximation's (3.13109): one species' per-species value must be the value."""
+    assert main(["theory", "--kernel", "hard_spheres", "--masses", "1", "--fractions", "1",
+                 "--diameters", "1", "--density", "1", "--restitution", "0.8",
+                 "--friction", "1", "--noise", "1", "--dimension", "2", "--json"]) == 0
+    nu = json.loads(capsys.readouterr().out)["collision_frequency"]
+    assert nu["per_species"][0] == pytest.approx(nu["value"], rel=1e-12), nu
