@@ -174,3 +174,50 @@ def test_the_collision_frequency_per_species_has_the_approximation_its_label_say
                  "--friction", "1", "--noise", "1", "--dimension", "2", "--json"]) == 0
     nu = json.loads(capsys.readouterr().out)["collision_frequency"]
     assert nu["per_species"][0] == pytest.approx(nu["value"], rel=1e-12), nu
+
+
+NEARLY_ELASTIC_WHITE_NOISE = ["--kernel", "hard_spheres", "--masses", "1", "--fractions", "1",
+                              "--diameters", "1", "--density", "1", "--restitution", "0.99",
+                              "--dimension", "3", "--friction", "0", "--noise", "1"]
+#: its stationary T, measured equilibrated: N = 5000, seed 4, 3000 + 2000 collisions per
+#: particle, 12.1867 +- 0.025 (Maxwellian approximation 12.1836, first Sonine 12.1871)
+NEARLY_ELASTIC_T = 12.19
+
+
+def test_the_default_equilibration_reaches_a_slowly_relaxing_stationary_state(capsys):
+    """r = 0.99 in white noise: T relaxes over ~ 1/(1 - r^2) ~ 50-100 collisions per
+    particle, but the default t_equilibrate is 20 (from T = 1 to ~12): with the defaults,
+    seeds 1-4 measured T = 10.19, 10.12, 10.28, 10.21 (+- 0.47-0.49), 3.9-4.3 of their
+    errors below the stationary 12.19, exit 0, no warning. Expected: a default that
+    equilibrates (the Maxwellian approximation gives the relaxation rate), or a warning."""
+    assert main(["simulate", *NEARLY_ELASTIC_WHITE_NOISE, "--n-particles", "2000", "--seed",
+                 "3", "--quiet", "--json"]) == 0
+    captured = capsys.readouterr()
+    value, error = json.loads(captured.out)["temperatures"][0]
+    assert abs(value - NEARLY_ELASTIC_T) < 3 * error or "warning" in captured.err, \
+        (value, error, captured.err)
+
+
+@pytest.mark.slow
+def test_the_error_bars_of_a_slowly_relaxing_state_cover_the_spread_of_seeds():
+    """The same model equilibrated (1000 collisions per particle), then the default
+    t_run = 200 in 20 batches of 10 collisions, shorter than T's relaxation (~100): seeds
+    1-8 gave T = 12.03 .. 12.39, a spread (sample std) of 0.108, while their error bars
+    were 0.011-0.048 (rms 0.030): 3.6 times too small, with no warning (the Maxwell kernel
+    checks its errors against the relaxation time)."""
+    import numpy as np
+
+    from granmix import Model
+    from granmix.simulation.hard_spheres import HardSphereSettings, simulate_hard_spheres
+
+    model = Model.hard_spheres(masses=[1.0], fractions=[1.0], restitution=0.99,
+                               diameters=[1.0], density=1.0, friction=0.0, noise=1.0,
+                               dimension=3)
+    values, errors = [], []
+    for seed in range(1, 9):
+        result = simulate_hard_spheres(model, HardSphereSettings(
+            n_particles=2000, equilibrate=1000, run=200, seed=seed))
+        values.append(result.temperatures[0][0])
+        errors.append(result.temperatures[1][0])
+    spread, rms = np.std(values, ddof=1), np.sqrt(np.mean(np.square(errors)))
+    assert spread < 2 * rms, (values, errors)
