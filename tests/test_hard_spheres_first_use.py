@@ -221,3 +221,26 @@ def test_the_error_bars_of_a_slowly_relaxing_state_cover_the_spread_of_seeds():
         errors.append(result.temperatures[1][0])
     spread, rms = np.std(values, ddof=1), np.sqrt(np.mean(np.square(errors)))
     assert spread < 2 * rms, (values, errors)
+
+
+def test_plot_hue_diameters_draws_the_approximations(tmp_path):
+    """`granmix plot S.nc --x r --y temperature_ratio --hue diameters` drew the DSMC points
+    and a legend naming both approximations, but no approximation line: the fine grid's
+    models got the axis' index (diameters = 0, 1) for their diameters, every one was
+    refused, and the all-NaN lines drew nothing. With `--sel diameters=0` the lines are
+    there."""
+    import numpy as np
+    import xarray as xr
+
+    from granmix.sweep import plot_sweep
+
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(HARD_SPHERE_TOML
+                     + "[sweep]\nr = [0.5, 0.9]\ndiameters = [[1.0, 1.0], [1.0, 2.0]]\n")
+    nc = tmp_path / "sweep.nc"
+    assert main(["sweep", str(sweep), "--out", str(nc), "--serial", "--quiet"]) == 0
+    figure = plot_sweep(xr.load_dataset(nc), x="r", y="temperature_ratio", hue="diameters")
+    lines = figure.axes[0].get_lines()
+    assert len(lines) == 4  # two approximations for each of two diameters lists
+    for line in lines:
+        assert np.isfinite(np.asarray(line.get_ydata(), dtype=float)).any(), line.get_label()
