@@ -223,12 +223,13 @@ def test_the_error_bars_of_a_slowly_relaxing_state_cover_the_spread_of_seeds():
     assert spread < 2 * rms, (values, errors)
 
 
-def test_plot_hue_diameters_draws_the_approximations(tmp_path):
+@pytest.mark.parametrize("x, hue", [("r", "diameters"), ("diameters", "r")])
+def test_plot_of_a_diameters_axis_draws_the_approximations(tmp_path, x, hue):
     """`granmix plot S.nc --x r --y temperature_ratio --hue diameters` drew the DSMC points
     and a legend naming both approximations, but no approximation line: the fine grid's
     models got the axis' index (diameters = 0, 1) for their diameters, every one was
-    refused, and the all-NaN lines drew nothing. With `--sel diameters=0` the lines are
-    there."""
+    refused, and the all-NaN lines drew nothing (with `--sel diameters=0` the lines are
+    there). `--x diameters --hue r` likewise (a fine grid of indices 0.0 .. 1.0)."""
     import numpy as np
     import xarray as xr
 
@@ -239,8 +240,8 @@ def test_plot_hue_diameters_draws_the_approximations(tmp_path):
                      + "[sweep]\nr = [0.5, 0.9]\ndiameters = [[1.0, 1.0], [1.0, 2.0]]\n")
     nc = tmp_path / "sweep.nc"
     assert main(["sweep", str(sweep), "--out", str(nc), "--serial", "--quiet"]) == 0
-    figure = plot_sweep(xr.load_dataset(nc), x="r", y="temperature_ratio", hue="diameters")
+    figure = plot_sweep(xr.load_dataset(nc), x=x, y="temperature_ratio", hue=hue)
     lines = figure.axes[0].get_lines()
-    assert len(lines) == 4  # two approximations for each of two diameters lists
+    assert len(lines) == 4  # two approximations for each of the two hue values
     for line in lines:
         assert np.isfinite(np.asarray(line.get_ydata(), dtype=float)).any(), line.get_label()
