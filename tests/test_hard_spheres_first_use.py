@@ -76,11 +76,15 @@ def test_the_printed_resume_line_of_a_run_with_flags_resumes_it(tmp_path):
     assert (tmp_path / "run.nc").is_file()
 
 
-def test_a_sweep_of_diameters_lists_of_unequal_length_is_one_line(tmp_path, capsys):
-    """`diameters = [[1.0], [1.0, 2.0]]` as an axis of a binary mixture ended in a numpy
-    traceback (exit 1: "setting an array element with a sequence")."""
+@pytest.mark.parametrize("axis", ["[[1.0], [1.0, 2.0]]", "[[1.0, 1.0, 1.0], [1.0, 2.0, 3.0]]"])
+def test_a_sweep_of_diameters_lists_of_the_wrong_length_is_one_line(tmp_path, capsys, axis):
+    """As an axis of a binary mixture, `diameters = [[1.0], [1.0, 2.0]]` ended in a numpy
+    traceback (exit 1: "setting an array element with a sequence"), and
+    `[[1.0, 1.0, 1.0], [1.0, 2.0, 3.0]]` in an xarray one after every point had been
+    computed ("conflicting sizes for dimension 'species'"), leaving OUT.parts/ behind.
+    Expected: one line before any work."""
     path = tmp_path / "sweep.toml"
-    path.write_text(HARD_SPHERE_TOML + "[sweep]\ndiameters = [[1.0], [1.0, 2.0]]\n")
+    path.write_text(HARD_SPHERE_TOML + f"[sweep]\ndiameters = {axis}\n")
     one_line_error(capsys, main(["sweep", str(path), "--out", str(tmp_path / "s.nc"),
                                  "--quiet", "--serial"]), "diameters")
 
