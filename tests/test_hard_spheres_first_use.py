@@ -249,3 +249,18 @@ def test_plot_of_a_diameters_axis_draws_the_approximations(tmp_path, x, hue):
     assert len(lines) == 4  # two approximations for each of the two hue values
     for line in lines:
         assert np.isfinite(np.asarray(line.get_ydata(), dtype=float)).any(), line.get_label()
+
+
+def test_a_sweep_point_without_a_stationary_state_gives_a_consistent_reason(tmp_path):
+    """A white-noise sweep through r = 1: the point's theory_notes read "the approximation's
+    equations have no solution found from the initial guesses (The solution converged.)",
+    a reason that contradicts itself; the reason is that there is no stationary state."""
+    import xarray as xr
+
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(HARD_SPHERE_TOML + "[bath]\nfriction = 0.0\nnoise = 1.0\n"
+                     "[sweep]\nr = [0.5, 1.0]\n")
+    nc = tmp_path / "sweep.nc"
+    assert main(["sweep", str(sweep), "--out", str(nc), "--serial", "--quiet"]) == 0
+    notes = str(xr.load_dataset(nc).theory_notes.sel(r=1.0).item())
+    assert "converged" not in notes and "stationary" in notes, notes
