@@ -252,9 +252,11 @@ def test_plot_of_a_diameters_axis_draws_the_approximations(tmp_path, x, hue):
 
 
 def test_a_sweep_point_without_a_stationary_state_gives_a_consistent_reason(tmp_path):
-    """A white-noise sweep through r = 1: the point's theory_notes read "the approximation's
+    """A white-noise sweep through r = 1: the point's theory_notes read "temperatures =
+    [nan, nan]: expected 2 positive temperatures, one per species" here, and for a d = 2
+    mixture of diameters 1, 1.5 (masses 1, 2, x_1 = 0.3, density 0.2) "the approximation's
     equations have no solution found from the initial guesses (The solution converged.)",
-    a reason that contradicts itself; the reason is that there is no stationary state."""
+    which contradicts itself. The reason is that there is no stationary state."""
     import xarray as xr
 
     sweep = tmp_path / "sweep.toml"
