@@ -266,3 +266,24 @@ def test_a_sweep_point_without_a_stationary_state_gives_a_consistent_reason(tmp_
     assert main(["sweep", str(sweep), "--out", str(nc), "--serial", "--quiet"]) == 0
     notes = str(xr.load_dataset(nc).theory_notes.sel(r=1.0).item())
     assert "converged" not in notes and "stationary" in notes, notes
+
+
+def test_a_run_measures_the_collisions_per_particle_it_reports(tmp_path, capsys):
+    """The measuring chunks last sample_every / nu in time, nu measured when equilibration
+    ends. A gas still cooling then (r = 0.5, weak OU bath Gamma = 0.01, T_b = 1, default
+    t_equilibrate = 20, from T = 1 to ~0.04) collided 124439 times while measuring,
+    124 per particle, yet the run file and its header say `measured 200 collisions per
+    particle` (collisions_run_measured = 200). Expected: the number measured, or a
+    warning that the rate changed under the run."""
+    import xarray as xr
+
+    out = tmp_path / "run.nc"
+    assert main(["simulate", "--kernel", "hard_spheres", "--masses", "1,4", "--fractions",
+                 "0.5,0.5", "--diameters", "1,1", "--density", "1", "--restitution", "0.5",
+                 "--dimension", "3", "--friction", "0.01", "--bath-temperature", "1",
+                 "--n-particles", "2000", "--out", str(out), "--quiet"]) == 0
+    err = capsys.readouterr().err
+    attrs = xr.load_dataset(out).attrs
+    done = 2 * attrs["n_collisions"] / attrs["n_particles"]
+    assert abs(done / attrs["collisions_run_measured"] - 1) < 0.1 or "warning" in err, \
+        (done, attrs["collisions_run_measured"], err)
