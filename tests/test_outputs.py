@@ -238,6 +238,30 @@ def test_interrupted_simulate_keeps_what_it_measured(tmp_path, capsys, monkeypat
         _same_numbers(ds.load(), reference)
 
 
+def test_the_printed_resume_line_keeps_the_flags_of_the_run(tmp_path, capsys, monkeypatch):
+    """A run started with flags is resumed with the same flags (without them its
+    checkpoint is refused as written with other settings); --quiet is left out, and an
+    argument with a space is quoted."""
+    import shlex
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "my run.toml").write_text(CONFIG)
+    _interrupt_after(monkeypatch, 2)
+    flags = ["--out", "run.nc", "--seed", "12", "--t-run", "1500", "--restitution", "0.6"]
+    assert main(["simulate", "my run.toml", *flags, "--quiet"]) == 128 + signal.SIGINT
+    resume = capsys.readouterr().err.strip().splitlines()[-1]
+    assert resume == ("granmix: resume with: granmix simulate 'my run.toml' "
+                      "--out run.nc --seed 12 --t-run 1500 --restitution 0.6 "
+                      "--resume run.nc.ckpt")
+    monkeypatch.setattr(Run, "chunks", REAL_CHUNKS)
+    argv = shlex.split(resume.removeprefix("granmix: resume with: granmix "))
+    assert main([*argv, "--quiet"]) == 0
+    with xr.open_dataset(tmp_path / "run.nc", engine="h5netcdf") as ds:
+        _same_numbers(ds.load(), simulate(
+            Model.binary(m1=1.0, m2=0.5, p=0.5, r=0.6, friction=0.005, bath_temperature=1.0,
+                         tau_c=25.0), SETTINGS.replace(seed=12, t_run=1500.0)))
+
+
 
 def test_provenance_names_the_source_revision():
     """Two development states share a version number; the git revision tells them apart."""

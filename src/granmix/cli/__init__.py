@@ -92,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
     if not hasattr(args, "func"):
         parser.print_help()
         return 2
+    # as typed, for the command a run prints to resume it (granmix.cli.common.resume_command)
+    args.command_line = list(sys.argv[1:] if argv is None else argv)
     warnings.showwarning = _one_line_warning
     try:
         return int(args.func(args) or 0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shlex
 from typing import Any
 
 from ..config import PAPER_MIXTURE, SIMULATION_SCHEMA, load_config, merged, model_from_config
@@ -230,11 +231,35 @@ def model_from_args(args: argparse.Namespace, *, hard_spheres: bool = False,
 
 
 
+#: flags of granmix simulate that change only what it prints while it runs: left out of
+#: the printed resume line (the user adds them again if wanted)
+_DISPLAY_FLAGS = ("--quiet",)
+
+
 def resume_command(args: argparse.Namespace, checkpoint) -> str:
-    """The command line that continues this run from ``checkpoint``."""
-    config = f"{args.config} " if args.config else ""
-    out = f"--out {args.out} " if args.out else ""
-    return f"granmix simulate {config}{out}--resume {checkpoint}"
+    """The command line that continues this run from ``checkpoint``, quoted for a shell.
+
+    It is the command as the user gave it (``args.command_line``, set by
+    :func:`granmix.cli.main`): a resumed run must be given the model and simulation flags
+    it was started with, or its checkpoint is refused as written with other settings.
+    Its ``--resume`` (if any) is replaced by ``checkpoint``; ``--quiet`` is left out.
+    """
+    words = getattr(args, "command_line", None)
+    if words is None:  # not through main(): the config and --out are all we know
+        words = ["simulate", *([args.config] if args.config else []),
+                 *(["--out", args.out] if args.out else [])]
+    kept: list[str] = []
+    rest = list(words)
+    while rest:
+        word = rest.pop(0)
+        if word == "--":  # the positional arguments follow: --resume goes before them
+            rest.insert(0, word)
+            break
+        if word == "--resume":
+            rest[:1] = []  # and its value
+        elif not word.startswith("--resume=") and word not in _DISPLAY_FLAGS:
+            kept.append(word)
+    return "granmix " + shlex.join([*kept, "--resume", str(checkpoint), *rest])
 
 
 def is_partial_run(path) -> bool:

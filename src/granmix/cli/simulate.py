@@ -41,7 +41,8 @@ the measured values beside the approximate theory (labelled as approximations).
 
 A checkpoint is written every checkpoint_every seconds and on SIGINT/SIGTERM,
 after which the command stops, saves what it measured in OUT.partial.nc and
-prints how to resume:  granmix simulate CONFIG.toml --out OUT --resume CHECKPOINT
+prints how to resume: the same command (its flags too) with --resume CHECKPOINT,
+e.g.  granmix simulate CONFIG.toml --out OUT --seed 2 --resume CHECKPOINT
 """
 
 
