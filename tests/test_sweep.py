@@ -122,6 +122,8 @@ def test_constants_zip_and_order():
         ("n_particles = [100, 200]", "simulate = true"),
         ("simulate = false", "no axis"),
         ("fractions = [0.2, 0.5]", "one list per point"),
+        ("fractions = [[1.0], [0.5, 0.5]]", "[sweep] fractions: the list [1.0] has 1 value"),
+        ("restitution = [[[0.5, 0.5], [0.5, 0.5]], [[0.5]]]", "is not 2 x 2"),
         ("zeta = []", "at least one value"),
         ("seed = -1\nzeta = [1]", "seed = -1"),
         ("order = 7\nzeta = [1]", "even integer"),

@@ -718,3 +718,30 @@ def _check_structure(spec: SweepSpec) -> None:
                 f"every point of a sweep must have the same number of species; the "
                 f"points have {species} and {len(masses)} (masses = {masses})"
             )
+    if species is not None:
+        _check_species_lengths(spec, species)
+
+
+def _check_species_lengths(spec: SweepSpec, species: int) -> None:
+    """Every list of a per-species axis (diameters, fractions, ...) has one value per
+    species, every matrix one row and column per species.
+
+    Points share one ``species`` dimension in the results: a list of another length
+    cannot be laid out beside the others, so it is refused before any point runs (it is
+    a mistake in the sweep file, not a value one point may fail on).
+    """
+    for axis in spec.axes:
+        kind = PARAMETERS[axis.name].kind if axis.name in PARAMETERS else "number"
+        if kind not in ("vector", "matrix"):
+            continue
+        for value in axis.values:
+            if kind == "vector" and len(value) != species:
+                raise ConfigError(
+                    f"[sweep] {axis.name}: the list {value!r} has {len(value)} "
+                    f"value{'s' if len(value) != 1 else ''}; every point's list needs "
+                    f"{species}, one per species")
+            if kind == "matrix" and (len(value) != species or not all(
+                    isinstance(row, (list, tuple)) and len(row) == species for row in value)):
+                raise ConfigError(
+                    f"[sweep] {axis.name}: the matrix {value!r} is not {species} x {species}; "
+                    f"every point's matrix needs one row and one column per species")
