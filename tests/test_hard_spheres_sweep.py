@@ -252,6 +252,31 @@ def test_the_run_plot_compares_the_moments_with_the_first_sonine_distributions_m
         assert data["points"][a]["y"][0] == pytest.approx(1 + result.sonine_a2[0][a], rel=1e-12)
 
 
+def test_plot_sel_picks_a_diameters_list_by_its_values(tmp_path, capsys):
+    """--sel diameters=1,2 is the list [1, 2] (the axis' index, --sel diameters=1, too)."""
+    import xarray as xr
+
+    from granmix.sweep import plot_sweep
+
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(BASE + "[sweep]\nr = [0.5, 0.9]\ndiameters = [[1.0, 1.0], [1.0, 2.0]]\n")
+    nc = tmp_path / "sweep.nc"
+    assert main(["sweep", str(sweep), "--out", str(nc), "--serial", "--quiet"]) == 0
+    dataset = xr.load_dataset(nc)
+    ratio = dataset.theory_temperature_ratio_maxwellian.isel(diameters=1).values
+    for pick in ("1,2", "1"):
+        figure = plot_sweep(dataset, x="r", y="temperature_ratio_maxwellian",
+                            sel={"diameters": pick})
+        line = figure.axes[0].get_lines()[0]
+        drawn = dict(zip(line.get_xdata(), line.get_ydata()))
+        assert [drawn[0.5], drawn[0.9]] == pytest.approx(ratio.tolist(), rel=1e-12)
+    capsys.readouterr()
+    one_line_error(capsys, main(["plot", str(nc), "--x", "r", "--y", "temperature_ratio",
+                                 "--sel", "diameters=1,3", "--out", str(tmp_path / "p.png")]),
+                   "--sel diameters=1,3: expected one of the sweep's diameters lists, "
+                   "comma-separated (1,1 or 1,2), or its index 0..1")
+
+
 # --------------------------------------------------------------------------
 # the command line end to end, in fresh processes
 # --------------------------------------------------------------------------

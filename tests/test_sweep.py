@@ -533,6 +533,19 @@ def test_plot_labels_legend_and_error_bars():
         plot_sweep(dataset, x="zeta", y="moment", hue="r")
 
 
+def test_plot_sel_values_that_cannot_apply_are_one_line():
+    from granmix.sweep import plot_sweep
+
+    dataset = run_sweep(spec_of("zeta = [0.5, 1, 2]\nr = [0.5, 0.9]\n"), serial=True,
+                        progress=False, echo=None)
+    for sel, message in [({"r": "abc"}, "--sel r=abc: expected a number (the sweep's r runs "
+                                        "from 0.5 to 0.9"),
+                         ({"zeta": 1.0}, "--sel zeta=1.0: zeta is the --x axis")]:
+        with pytest.raises(GranmixError) as error:
+            plot_sweep(dataset, x="zeta", y="temperature_ratio", sel=sel)
+        assert message in str(error.value) and "\n" not in str(error.value)
+
+
 def test_warnings_of_a_point_are_kept_with_it():
     short = SIMULATION.replace("t_run = 4000.0", "t_run = 400.0")
     spec = spec_of("zeta = [2]\nsimulate = true\n", base=BASE + short)

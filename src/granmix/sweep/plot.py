@@ -155,11 +155,46 @@ def _select(dataset, sel: Mapping[str, Any] | None):
         coord = dataset[dim]
         if coord.dtype == bool:
             dataset = dataset.sel({dim: _boolean(dim, value)})
+        elif f"{dim}_values" in dataset.coords:
+            dataset = dataset.isel({dim: _list_index(dataset, dim, value)})
         elif np.issubdtype(coord.dtype, np.number):
-            dataset = dataset.sel({dim: float(value)}, method="nearest")
+            try:
+                number = float(value)
+            except ValueError:
+                raise ParameterError(
+                    f"--sel {dim}={value}: expected a number (the sweep's {dim} runs from "
+                    f"{_fmt(coord.values.min())} to {_fmt(coord.values.max())}; the nearest "
+                    "is taken)") from None
+            dataset = dataset.sel({dim: number}, method="nearest")
         else:
-            dataset = dataset.sel({dim: value})
+            try:
+                dataset = dataset.sel({dim: value})
+            except KeyError:
+                raise ParameterError(
+                    f"--sel {dim}={value}: expected one of "
+                    f"{', '.join(map(str, np.atleast_1d(coord.values)))}") from None
     return dataset
+
+
+def _list_index(dataset, dim: str, value) -> int:
+    """The position along a list-valued axis (``diameters``: one list per point) of the
+    --sel value ``value``: one of its lists, comma-separated (``1,2``), or its index."""
+    lists = np.asarray(dataset[f"{dim}_values"].values, dtype=float)
+    lists = lists.reshape(len(lists), -1)  # a matrix axis (restitution): its entries row by row
+    text = str(value).strip().strip("[]")
+    try:
+        wanted = [float(part) for part in text.split(",")]
+    except ValueError:
+        wanted = None
+    if wanted is not None and len(wanted) > 1:
+        for k, row in enumerate(lists):
+            if row.size == len(wanted) and np.allclose(row, wanted, rtol=1e-9, atol=0):
+                return k
+    elif wanted is not None and float(wanted[0]).is_integer() and 0 <= wanted[0] < len(lists):
+        return int(wanted[0])
+    choices = " or ".join(",".join(_fmt(v) for v in row) for row in lists)
+    raise ParameterError(f"--sel {dim}={value}: expected one of the sweep's {dim} lists, "
+                         f"comma-separated ({choices}), or its index 0..{len(lists) - 1}")
 
 
 def _boolean(dim: str, value) -> bool:
@@ -344,6 +379,10 @@ def plot_sweep(
         dataset = dataset.assign({
             name.replace("sonine", "sonine_a2"): dataset[name].sel(sonine_order=2, drop=True)
             for name in ("sim_sonine", "sim_sonine_error") if name in dataset.data_vars})
+    for dim, flag in ((x, "--x"), (hue, "--hue")):
+        if dim is not None and dim in (sel or {}):
+            raise ParameterError(f"--sel {dim}={sel[dim]}: {dim} is the {flag} axis, drawn "
+                                 "whole; fix another dimension")
     unselected = dataset
     dataset = _select(dataset, sel)
     variables = resolve_variables(dataset, y)
