@@ -264,6 +264,23 @@ def test_simulate_without_out_prints_the_summary(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == [path]
 
 
+def test_an_elastic_mixture_in_free_cooling_has_no_deviation_in_its_cooling_rate(capsys):
+    """zeta / nu = 0 +- 0 against the theory's 0: an identity, no z (blank, JSON null);
+    the elastic a_2 = -0.0 of the theory is printed 0."""
+    argv = ["simulate", "--kernel", "hard_spheres", "--masses", "1,2", "--fractions",
+            "0.5,0.5", "--diameters", "1,1", "--density", "1", "--restitution", "1",
+            "--dimension", "3", "--friction", "0", "--noise", "0", "--n-particles", "600",
+            "--t-equilibrate", "3", "--t-run", "30", "--batches", "10", "--seed", "5",
+            "--quiet"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    row = next(line for line in out.splitlines() if line.startswith("zeta / nu"))
+    assert row.split()[3:6] == ["0", "+-", "0"] and row.split()[6:8] == ["0", "first"], row
+    assert "+inf" not in out and " -0 " not in out, out
+    assert main([*argv, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["deviation"]["cooling_rate"] is None
+
+
 # --------------------------------------------------------------------------
 # interruption and resume
 # --------------------------------------------------------------------------

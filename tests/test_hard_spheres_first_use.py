@@ -110,7 +110,7 @@ def test_one_species_in_free_cooling_shows_no_infinite_deviation(capsys):
     assert main(["simulate", *ONE_SPECIES_HCS, "--n-particles", "600", "--t-equilibrate", "3",
                  "--t-run", "30", "--batches", "10", "--seed", "5", "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert "inf" not in out, out
+    assert "+inf" not in out and "-inf" not in out, out  # (its notes say "N -> infinity")
 
 
 def test_elastic_hard_spheres_in_white_noise_say_there_is_no_stationary_state(capsys):

@@ -294,12 +294,19 @@ def _plain(value):
 
 
 def _z(measured, theory) -> float | None:
+    """(value - theory) / error, or None where there is none: no theory, a value that does
+    not exist, or an exact identity (error 0 and the theory's value, e.g. one species'
+    T_a / T = 1, an elastic gas' zeta / nu = 0), which deviates by nothing."""
     if theory is None or measured is None:
         return None
     value, error = measured
     if not (math.isfinite(value) and math.isfinite(theory)):
         return None
-    return (value - theory) / error if error > 0 else math.inf
+    if error > 0:
+        return (value - theory) / error
+    if math.isclose(value, theory, rel_tol=1e-12, abs_tol=1e-15):
+        return None
+    return math.inf  # a value without spread that is not the theory's: keep it visible
 
 
 def _deviations(measured: dict, theory: dict) -> dict[str, Any]:
@@ -332,7 +339,8 @@ def _cell(measured, theory=None, label: str = "") -> list[str]:
     if theory is None:
         return [text, "", "", ""]
     z = _z(measured, theory)
-    return [text, f"{theory:.6g}", "" if z is None else f"{z:+.1f}", label]
+    # + 0.0: an elastic gas' a_2 = -0.0 is printed 0
+    return [text, f"{theory + 0.0:.6g}", "" if z is None else f"{z:+.1f}", label]
 
 
 def run_table(ds) -> str:
