@@ -252,8 +252,9 @@ def test_the_run_plot_compares_the_moments_with_the_first_sonine_distributions_m
         assert data["points"][a]["y"][0] == pytest.approx(1 + result.sonine_a2[0][a], rel=1e-12)
 
 
-def test_plot_sel_picks_a_diameters_list_by_its_values(tmp_path, capsys):
-    """--sel diameters=1,2 is the list [1, 2] (the axis' index, --sel diameters=1, too)."""
+def test_plot_names_a_diameters_axis_by_its_lists(tmp_path, capsys):
+    """--sel diameters=1,2 is the list [1, 2] (the axis' index, --sel diameters=1, too);
+    the legend, the title and the abscissa's ticks show the lists, not the index."""
     import xarray as xr
 
     from granmix.sweep import plot_sweep
@@ -270,6 +271,12 @@ def test_plot_sel_picks_a_diameters_list_by_its_values(tmp_path, capsys):
         line = figure.axes[0].get_lines()[0]
         drawn = dict(zip(line.get_xdata(), line.get_ydata()))
         assert [drawn[0.5], drawn[0.9]] == pytest.approx(ratio.tolist(), rel=1e-12)
+        assert figure.axes[0].get_title() == "diameters = [1, 2]"
+    figure = plot_sweep(dataset, x="r", y="temperature_ratio", hue="diameters")
+    legend = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    assert legend[:2] == ["diameters = [1, 1]", "diameters = [1, 2]"], legend
+    figure = plot_sweep(dataset, x="diameters", y="temperature_ratio", hue="r")
+    assert [t.get_text() for t in figure.axes[0].get_xticklabels()] == ["[1, 1]", "[1, 2]"]
     capsys.readouterr()
     one_line_error(capsys, main(["plot", str(nc), "--x", "r", "--y", "temperature_ratio",
                                  "--sel", "diameters=1,3", "--out", str(tmp_path / "p.png")]),

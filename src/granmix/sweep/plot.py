@@ -197,6 +197,19 @@ def _list_index(dataset, dim: str, value) -> int:
                          f"comma-separated ({choices}), or its index 0..{len(lists) - 1}")
 
 
+def _axis_list(dataset, dim: str, index) -> list:
+    """The list (or matrix) of a list-valued axis (``diameters``) at its ``index``."""
+    return np.asarray(dataset[f"{dim}_values"].sel({dim: index}).values).tolist()
+
+
+def _fmt_list(values) -> str:
+    """A list-valued axis' list for a legend or title: ``[1, 2]``."""
+    values = np.asarray(values)
+    if values.ndim == 0:
+        return _fmt(values.item())
+    return "[" + ", ".join(_fmt_list(v) for v in values) + "]"
+
+
 def _boolean(dim: str, value) -> bool:
     """A --sel value for a true/false axis (``cooling``): true, false, 1 or 0."""
     if isinstance(value, (bool, np.bool_)):
@@ -256,6 +269,8 @@ class _FineTheory:
             self.reason = f"{x} is not a model parameter: the theory does not depend on it"
         elif self.spec is None or dataset.attrs.get("combine", "product") != "product":
             self.reason = "the sweep's config is not in the file"
+        elif f"{x}_values" in dataset.coords:  # its index is no parameter to interpolate
+            self.reason = f"{x} is one list per point"
         elif not np.issubdtype(xs.dtype, np.number) or xs.size < 2:
             self.reason = f"{x} is not a numeric axis of several values"
         if self.reason is None:
@@ -300,11 +315,13 @@ class _FineTheory:
         for dim in self.full.dims:
             if dim == self.x or dim not in PARAMETERS:
                 continue
-            if dim in pick:
+            if f"{dim}_values" in self.full.coords:
+                # a list per point (diameters): the line's list, not its index along the axis
+                value = _axis_list(self.full, dim, pick.get(dim, _scalar(
+                    line_array.coords[dim].values if dim in line_array.coords
+                    else data[dim].values)))
+            elif dim in pick:
                 value = pick[dim]
-            elif f"{dim}_values" in data.coords:
-                value = _scalar(line_array.coords[f"{dim}_values"].values
-                                if f"{dim}_values" in line_array.coords else data[f"{dim}_values"].values)
             else:
                 value = _scalar(line_array.coords[dim].values if dim in line_array.coords
                                 else data[dim].values)
@@ -412,7 +429,10 @@ def plot_sweep(
     hue_values = list(dataset[chosen_hue].values) if chosen_hue else [None]
     colors = matplotlib.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
     colorbar = None
-    numeric_hue = chosen_hue is not None and np.issubdtype(np.asarray(hue_values).dtype, np.number)
+    # a list-valued hue (diameters) is named by its lists in the legend, never a colour scale
+    list_hue = chosen_hue is not None and f"{chosen_hue}_values" in dataset.coords
+    numeric_hue = (chosen_hue is not None and not list_hue
+                   and np.issubdtype(np.asarray(hue_values).dtype, np.number))
     if numeric_hue and len(hue_values) > MAX_LEGEND_ENTRIES:
         # many lines: a colour scale reads better than a long legend
         norm = matplotlib.colors.Normalize(float(min(hue_values)), float(max(hue_values)))
@@ -437,8 +457,10 @@ def plot_sweep(
         at_points_only[name] = False
     for k, value in enumerate(hue_values):
         color = colors[k % len(colors)]
+        shown_value = (_fmt_list(_axis_list(dataset, chosen_hue, value)) if list_hue
+                       else _fmt(value))
         label = (None if value is None or colorbar is not None
-                 else f"{SYMBOLS.get(chosen_hue, chosen_hue)} = {_fmt(value)}")
+                 else f"{SYMBOLS.get(chosen_hue, chosen_hue)} = {shown_value}")
         pick = {} if value is None else {chosen_hue: value}
 
         def picked(array):
@@ -474,7 +496,11 @@ def plot_sweep(
     if logx if logx is not None else _is_geometric(xs):
         ax.set_xscale("log")
     hard_spheres = _is_hard_spheres(dataset)
-    ax.set_xlabel(_label(dataset[x], x, hard_spheres=hard_spheres))
+    if f"{x}_values" in dataset.coords:  # a list per point: its lists at their positions
+        ax.set_xlabel(_label(dataset[f"{x}_values"], x, hard_spheres=hard_spheres))
+        ax.set_xticks(xs, [_fmt_list(_axis_list(dataset, x, v)) for v in xs])
+    else:
+        ax.set_xlabel(_label(dataset[x], x, hard_spheres=hard_spheres))
     first = next(iter(variables.values()))[0]
     ax.set_ylabel(_label(dataset[first], y, hard_spheres=hard_spheres).replace("simulated ", ""))
     handles, labels = ax.get_legend_handles_labels()
@@ -497,8 +523,10 @@ def plot_sweep(
     if colorbar is not None:
         figure.colorbar(colorbar, ax=ax, label=_label(dataset[chosen_hue], chosen_hue))
     if sel:
-        ax.set_title(", ".join(f"{SYMBOLS.get(d, d)} = {_fmt(v)}" for d, v in sel.items()),
-                     fontsize="medium")
+        ax.set_title(", ".join(
+            f"{SYMBOLS.get(d, d)} = "
+            + (_fmt_list(dataset[f"{d}_values"].values) if f"{d}_values" in dataset.coords
+               else _fmt(v)) for d, v in sel.items()), fontsize="medium")
     return figure
 
 
