@@ -73,7 +73,8 @@ __all__ = [
 #: makes one flag of each (``n_particles`` -> ``--n-particles``), sweeps parse axes by
 #: the kind.
 SIMULATION_SCHEMA: Mapping[str, tuple[str, str]] = MappingProxyType({
-    "n_particles": ("integer", "particles per replica, N >= 2 (default 10000)"),
+    "n_particles": ("integer", "particles per replica, N >= 2 (hard spheres: N >= 4, at "
+                    "least 2 per species; default 10000)"),
     "scheme": ("string", "exact (continuous time, no time step) or paper (split step dt)"),
     "dt": ("number", "time step of the paper scheme (default tau_c / 25)"),
     "t_equilibrate": ("number", "time run before measuring (default 5 tau; hard spheres: collisions "

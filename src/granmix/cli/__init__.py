@@ -32,10 +32,12 @@ from ..errors import GranmixError
 SUBCOMMANDS = ["theory", "sweep", "simulate", "reproduce", "atlas", "pdf"]  # "sweep" registers the commands sweep and plot
 
 DESCRIPTION = """\
-Kinetic theory and Monte Carlo simulation of driven granular gas mixtures:
-scalar inelastic Maxwell molecules (collision time tau_c, restitution r_ab,
-masses m_a, number fractions x_a) in an Ornstein-Uhlenbeck bath (friction
-Gamma, noise D), after Marconi & Puglisi, Phys. Rev. E 66, 011301 (2002).
+Kinetic theory and Monte Carlo simulation of granular gas mixtures (masses
+m_a, number fractions x_a, restitution r_ab) driven by an Ornstein-Uhlenbeck
+bath (friction Gamma, noise D) or cooling freely, with two collision kernels:
+inelastic Maxwell molecules (collision time tau_c; exact theory, after Marconi &
+Puglisi, Phys. Rev. E 66, 011301 (2002)) and inelastic hard spheres (diameters
+sigma_a, density n; approximate theory, --kernel hard_spheres).
 """
 
 EPILOG = """\

@@ -12,7 +12,8 @@ from .common import add_model_flags, sentence, with_flags
 from ..errors import ParameterError
 
 SWEEP_HELP = "sweep the theory (and simulations) over a grid of parameters, on Dask"
-PLOT_HELP = "line plot of a sweep: theory as lines, simulation with error bars"
+PLOT_HELP = ("line plot of a sweep (theory as lines, simulation with error bars), or a "
+             "run's distributions against the theory")
 
 SWEEP_EPILOG = """\
 A sweep file is a config (the sections of 'granmix theory' / 'granmix simulate')

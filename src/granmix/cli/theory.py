@@ -28,8 +28,9 @@ odd entries of 'moments' are null (the hierarchy holds the even orders only).
 Hard spheres ([collisions] kernel = "hard_spheres", or --kernel hard_spheres with
 --diameters and --density) have no exact theory: the output is the Maxwellian
 approximation (temperatures, their ratio, partial cooling rates, collision
-frequencies) and, for one species, the first Sonine approximation (a_2, and the
-cooling rate with it; Haff's law in free cooling), every number labelled."""
+frequencies) and the first Sonine approximation (a_2 per species, the temperatures
+and their ratio with it, the cooling rate; Haff's law in free cooling), every
+number labelled."""
 
 
 def register(subparsers) -> None:
