@@ -122,6 +122,8 @@ def test_constants_zip_and_order():
         ("n_particles = [100, 200]", "simulate = true"),
         ("simulate = false", "no axis"),
         ("fractions = [0.2, 0.5]", "one list per point"),
+        ("fractions = [[1.0], [0.5, 0.5]]", "[sweep] fractions: the list [1.0] has 1 value"),
+        ("restitution = [[[0.5, 0.5], [0.5, 0.5]], [[0.5]]]", "is not 2 x 2"),
         ("zeta = []", "at least one value"),
         ("seed = -1\nzeta = [1]", "seed = -1"),
         ("order = 7\nzeta = [1]", "even integer"),
@@ -529,6 +531,19 @@ def test_plot_labels_legend_and_error_bars():
     assert "species = 1" in legend and "species = 2" in legend
     with pytest.raises(GranmixError, match="--sel"):
         plot_sweep(dataset, x="zeta", y="moment", hue="r")
+
+
+def test_plot_sel_values_that_cannot_apply_are_one_line():
+    from granmix.sweep import plot_sweep
+
+    dataset = run_sweep(spec_of("zeta = [0.5, 1, 2]\nr = [0.5, 0.9]\n"), serial=True,
+                        progress=False, echo=None)
+    for sel, message in [({"r": "abc"}, "--sel r=abc: expected a number (the sweep's r runs "
+                                        "from 0.5 to 0.9"),
+                         ({"zeta": 1.0}, "--sel zeta=1.0: zeta is the --x axis")]:
+        with pytest.raises(GranmixError) as error:
+            plot_sweep(dataset, x="zeta", y="temperature_ratio", sel=sel)
+        assert message in str(error.value) and "\n" not in str(error.value)
 
 
 def test_warnings_of_a_point_are_kept_with_it():
