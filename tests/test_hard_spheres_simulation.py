@@ -431,7 +431,8 @@ def test_a_run_warns_where_it_did_not_measure_a_stationary_state():
     collisions it measured (close to those asked for: its snapshots are spaced by the rate
     of the equilibration's last quarter); a nearly elastic gas in white noise, which relaxes
     over ~ 100 collisions per particle, measured with the default 20 of equilibration warns
-    that its collision rate moved and its batch means are correlated; in a weak bath the
+    that its collision rate moved and its batches are shorter than its relaxation (from the
+    snapshots' lag-1 correlation); in a weak bath the
     centre of mass's share of a cold heavy species' T_a (a finite-N effect) warns; and an
     elastic gas in white noise, which has no stationary state, is refused."""
     import warnings
@@ -445,10 +446,15 @@ def test_a_run_warns_where_it_did_not_measure_a_stationary_state():
               # over all of it spaced the snapshots for 228 collisions per particle
               Model.hard_spheres(masses=[1], fractions=[1], restitution=0.9, diameters=[1],
                                  density=1, friction=0, noise=1, dimension=2))
-    for model in steady:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error")
+    for model, quiet in zip(steady, (True, False)):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
             result = simulate_hard_spheres(model, settings)
+        messages = [str(w.message) for w in caught]
+        # the second's T relaxes over 5 collisions per particle (a lag-1 correlation of
+        # 0.82 between snapshots), and its batches of 10 are only twice that: said, rightly
+        assert messages == [] if quiet else all("batch length 10 is shorter" in m
+                                                for m in messages), messages
         assert abs(result.extra["run_collisions"] / 200 - 1) < 0.05
         assert result.extra["run_collisions"] == 2 * result.collisions / 2000
 
@@ -458,7 +464,7 @@ def test_a_run_warns_where_it_did_not_measure_a_stationary_state():
         simulate_hard_spheres(nearly_elastic, settings)
     messages = " | ".join(str(w.message) for w in caught)
     assert "the collision rate changed" in messages and "t_equilibrate longer" in messages
-    assert "successive batch means are correlated" in messages
+    assert "is shorter than the relaxation time" in messages
 
     weak_bath = Model.hard_spheres(masses=[1, 4], fractions=[0.5, 0.5], restitution=0.5,
                                    diameters=[1, 1], density=1, friction=0.01,

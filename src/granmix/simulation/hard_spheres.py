@@ -81,7 +81,7 @@ from numba import int64, njit, uint64
 
 from ..errors import CheckpointError, NoStationaryStateError, OutputError, ParameterError
 from ..model import Model, hemisphere_moment, model_from_description, species_counts
-from .estimators import check_batches, jackknife, stationary_estimates
+from .estimators import check_batches, jackknife, lag_one_correlation, stationary_estimates
 from .intrinsics import prefetch_row
 from .rng import exponential, next_u64, normal_pair, seed_states, uniform
 
@@ -1114,12 +1114,18 @@ class HardSphereRun:
         return run
 
     # ---- the estimates -------------------------------------------------------
-    def _check_stationary(self, batch_mu2, batch_rates, temperatures, errors) -> None:
+    def _check_stationary(self, batch_mu2, batch_rates, temperatures, errors,
+                          snapshot_mu2) -> None:
         """Warn where the measurement was not of a stationary state, or its batches were
         too short for independent batch means.
 
-        ``batch_mu2`` (B, S) the batches' mean :math:`|\\mathbf v|^2` per species: a lag-1
-        correlation above 3 / sqrt(B) warns (:func:`check_batches`). ``batch_rates`` (B, 2)
+        ``snapshot_mu2`` (snapshots, S) each snapshot's mean :math:`|\\mathbf v|^2` per
+        species: its lag-1 correlation :math:`\\phi` gives the fluctuations' e-folding time,
+        :math:`-1/\\ln\\phi` snapshots, and a batch shorter than two of them (the Maxwell
+        kernel's relaxation time) warns (:func:`check_batches`; otherwise the lag-1
+        correlation of ``batch_mu2``, (B, S) the batches' means, above 3 / sqrt(B) warns;
+        the fast sampling noise of a snapshot lowers :math:`\\phi`, so the time is not
+        overestimated). ``batch_rates`` (B, 2)
         each batch's collisions and time (free cooling: its integral of sqrt T): a
         collision rate whose mean over the second half of the batches differs from the
         first half's by more than 4 standard errors (from the batches' scatter) warns
@@ -1156,7 +1162,14 @@ class HardSphereRun:
                     "half of the measurement: the gas was still relaxing, so the estimates "
                     "are not of its stationary state; make t_equilibrate longer",
                     stacklevel=3)
-        check_batches(batch_mu2[None], math.nan, None, stacklevel=3)
+        e_folding = 0.0
+        for series in snapshot_mu2.T:
+            phi = lag_one_correlation(series)
+            if np.isfinite(phi) and phi > 0:
+                e_folding = max(e_folding, math.inf if phi >= 1 else -1 / math.log(phi))
+        every = self.settings.sample_every
+        check_batches(batch_mu2[None], snapshot_mu2.shape[0] / n_batches * every,
+                      2 * e_folding * every, stacklevel=3)
 
     def result(self) -> HardSphereResult | None:
         """The estimates over the snapshots so far (None before two snapshots)."""
@@ -1192,7 +1205,7 @@ class HardSphereRun:
                                        self.K, dimension=d)
         rate_sums = np.array([rates[idx].sum(axis=0) for idx in batch])
         self._check_stationary(batch_sums[..., 0] / batch_counts, rate_sums[:, 0, :2],
-                               t_est, t_err)
+                               t_est, t_err, sums[..., 0] / st.counts)
         ones = np.ones((n_batches, 1))
         nu_est = jackknife(lambda s, c: 2 * s[..., 0, 0] / (n * s[..., 0, 1]), rate_sums, ones)
         zeta_est = per_collision = None
