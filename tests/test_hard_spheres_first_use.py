@@ -1,7 +1,7 @@
 """A new user's first afternoon with the hard-sphere kernel: what went wrong on the way.
 
-Each test pins one behaviour found by using the command line as a user would (small runs),
-and states what was expected instead. They fail until the behaviour is mended.
+Each test pins one behaviour found by using the command line as a user would (small runs):
+its docstring says what happened before it was mended and what is expected instead.
 """
 
 from __future__ import annotations
