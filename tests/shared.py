@@ -37,6 +37,45 @@ kernel = "hard_spheres"
 density = 1.0
 """
 
+#: a small, quick hard-sphere run, as a [simulation] section
+SMALL_HARD_SPHERE_RUN = """\
+[simulation]
+n_particles = 600
+t_equilibrate = 3
+t_run = 30
+batches = 10
+seed = 5
+"""
+
+
+def one_line_error(capsys, code, expected):
+    """Assert that a command failed as bad input should: exit status 2 and one line on
+    stderr, naming ``expected``, without a traceback."""
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.startswith("granmix: error: ") and err.count("\n") == 1, err
+    assert expected in err, err
+    assert "Traceback" not in err
+
+
+def interrupt_while_measuring(command, **popen) -> str:
+    """Start ``command`` (a granmix simulate), send it SIGINT once its log says it is
+    measuring, and return its stderr; asserts that it stopped as interrupted (128 + SIGINT).
+    """
+    import signal
+    import subprocess
+    import time
+
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, **popen)
+    for line in process.stderr:  # a log gets one line per stage
+        if "measuring" in line:
+            break
+    time.sleep(0.3)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 128 + signal.SIGINT, err
+    return err
+
 
 def ou_gamma_dt(rng, n):
     """n values of Gamma dt for the OU transition's bit-identity tests: half log-uniform from

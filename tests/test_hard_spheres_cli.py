@@ -18,18 +18,12 @@ from granmix.cli import main
 from granmix.simulation.hard_spheres import (BOUND_SCHEME, HardSphereInterrupted, HardSphereRun,
                                              HardSphereSettings, simulate_hard_spheres)
 from granmix.theory import hard_spheres as hs
-from shared import HARD_SPHERE_TOML
+from shared import (HARD_SPHERE_TOML, SMALL_HARD_SPHERE_RUN, interrupt_while_measuring,
+                    one_line_error)
 
 MIXTURE = HARD_SPHERE_TOML
 
-SMALL = """\
-[simulation]
-n_particles = 600
-t_equilibrate = 3
-t_run = 30
-batches = 10
-seed = 5
-"""
+SMALL = SMALL_HARD_SPHERE_RUN
 
 ONE_SPECIES = """\
 [mixture]
@@ -50,14 +44,6 @@ def mixture(tmp_path):
     path = tmp_path / "spheres.toml"
     path.write_text(MIXTURE + SMALL)
     return path
-
-
-def one_line_error(capsys, code, expected):
-    err = capsys.readouterr().err
-    assert code == 2, err
-    assert err.startswith("granmix: error: ") and err.count("\n") == 1, err
-    assert expected in err, err
-    assert "Traceback" not in err
 
 
 # --------------------------------------------------------------------------
@@ -368,17 +354,7 @@ def test_sigint_keeps_the_measurement_and_the_resume_line_finishes_it(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
     command = [sys.executable, "-m", "granmix", "simulate", str(config), "--out",
                str(tmp_path / "run.nc")]
-    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, env=env,
-                               cwd=tmp_path)
-    for line in process.stderr:  # a log gets one line per stage
-        if "measuring" in line:
-            break
-    import time
-
-    time.sleep(0.3)
-    process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=120)
-    assert process.returncode == 128 + signal.SIGINT, err
+    err = interrupt_while_measuring(command, env=env, cwd=tmp_path)
     assert "checkpoint saved to" in err and "measured so far" in err, err
     resume = next(line for line in err.splitlines() if "resume with:" in line)
     assert resume.endswith(f"--out {tmp_path / 'run.nc'} --resume {tmp_path / 'run.nc.ckpt'}")

@@ -8,37 +8,21 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
 from granmix.cli import main
-from shared import HARD_SPHERE_TOML
+from shared import (HARD_SPHERE_TOML, SMALL_HARD_SPHERE_RUN, interrupt_while_measuring,
+                    one_line_error)
 
-SMALL = """\
-[simulation]
-n_particles = 600
-t_equilibrate = 3
-t_run = 30
-batches = 10
-seed = 5
-"""
+SMALL = SMALL_HARD_SPHERE_RUN
 
 ONE_SPECIES_HCS = ["--kernel", "hard_spheres", "--masses", "1", "--fractions", "1",
                    "--diameters", "1", "--density", "1", "--restitution", "0.9",
                    "--dimension", "3", "--friction", "0", "--noise", "0"]
-
-
-def one_line_error(capsys, code, expected):
-    err = capsys.readouterr().err
-    assert code == 2, err
-    assert err.startswith("granmix: error: ") and err.count("\n") == 1, err
-    assert expected in err, err
-    assert "Traceback" not in err
 
 
 @pytest.fixture
@@ -59,15 +43,7 @@ def test_the_printed_resume_line_of_a_run_with_flags_resumes_it(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
     command = [sys.executable, "-m", "granmix", "simulate", str(config), "--out",
                str(tmp_path / "run.nc"), "--n-particles", "4000", "--t-run", "10000"]
-    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, env=env,
-                               cwd=tmp_path)
-    for line in process.stderr:
-        if "measuring" in line:
-            break
-    time.sleep(0.3)
-    process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=120)
-    assert process.returncode == 128 + signal.SIGINT, err
+    err = interrupt_while_measuring(command, env=env, cwd=tmp_path)
     resume = next(line for line in err.splitlines() if "resume with:" in line)
     argv = resume.split("resume with: granmix ")[1].split()
     finish = subprocess.run([sys.executable, "-m", "granmix", *argv, "--quiet"], env=env,

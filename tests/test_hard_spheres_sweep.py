@@ -21,7 +21,7 @@ from granmix.errors import ConfigError
 from granmix.simulation.hard_spheres import BOUND_SCHEME, HardSphereRun, HardSphereSettings
 from granmix.sweep import parse_sweep, run_sweep
 from granmix.theory import hard_spheres as hs
-from shared import HARD_SPHERE_TOML
+from shared import HARD_SPHERE_TOML, one_line_error
 
 BASE = HARD_SPHERE_TOML
 
@@ -37,14 +37,6 @@ batches = 2
 
 def spec_of(text: str):
     return parse_sweep(tomllib.loads(text), text=text)
-
-
-def one_line_error(capsys, code, expected):
-    err = capsys.readouterr().err
-    assert code == 2, err
-    assert err.startswith("granmix: error: ") and err.count("\n") == 1, err
-    assert expected in err, err
-    assert "Traceback" not in err
 
 
 def model_of_point(spec, index):
