@@ -209,6 +209,7 @@ def test_simulate_writes_a_self_describing_run_file_and_show_sets_the_theory_bes
     assert ds.attrs["collisions_run_measured"] == 2 * ds.attrs["n_collisions"] / 600
     assert abs(ds.attrs["collisions_run_measured"] / 30 - 1) < 0.1
     assert ds.attrs["durations_unit"] == "collisions per particle"
+    assert "time as length / velocity (no tau_c)" in ds.attrs["units_convention"]
     for name in ("temperature", "temperature_ratio", "moment", "sonine", "cooling_rate",
                  "reduced_cooling_rate", "reduced_collision_frequency"):
         assert np.all(ds[f"{name}_error"].values > 0), name

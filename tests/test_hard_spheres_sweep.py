@@ -101,6 +101,7 @@ def test_a_theory_only_sweep_holds_the_approximations_of_each_point():
     spec = spec_of(BASE + "[sweep]\nr = [0.6, 0.8, 1.0]\n")
     ds = run_sweep(spec, serial=True, progress=False, echo=None)
     assert ds.attrs["kernel"] == "hard_spheres" and "APPROXIMATE" in ds.attrs["theory"]
+    assert "time as length / velocity (no tau_c)" in ds.attrs["units_convention"]
     assert (ds.status.values == "ok").all()
     for name in ("temperature_ratio_maxwellian", "temperature_ratio_first_sonine",
                  "sonine_a2_first_sonine", "temperature_maxwellian"):

@@ -18,12 +18,20 @@ from __future__ import annotations
 from types import MappingProxyType
 from typing import Mapping
 
-__all__ = ["COORDINATES", "QUANTITIES", "SPECIES_NUMBERING", "UNITS_CONVENTION", "attrs"]
+__all__ = ["COORDINATES", "HARD_SPHERE_UNITS_CONVENTION", "QUANTITIES", "SPECIES_NUMBERING",
+           "UNITS_CONVENTION", "attrs"]
 
 #: what the ``units`` attributes mean (a global attribute of every file)
 UNITS_CONVENTION = (
     "the model's own units: mass as the masses m_a, time as tau_c, velocity as v; "
     "energy (temperature, T_a = m_a <|v_a|^2> / d) = mass velocity^2; '1' dimensionless"
+)
+
+#: the same for the hard-sphere kernel, which has no tau_c: its time is length / velocity
+HARD_SPHERE_UNITS_CONVENTION = (
+    "the model's own units: mass as the masses m_a, length as the diameters sigma_a, "
+    "velocity as v, time as length / velocity (no tau_c); density n in 1/length^d; energy "
+    "(temperature, T_a = m_a <|v_a|^2> / d) = mass velocity^2; '1' dimensionless"
 )
 
 #: species numbering in files and the command line, against Python arrays

@@ -621,8 +621,7 @@ def hard_sphere_dataset(result):
     attrs = {
         "title": "granmix Monte Carlo simulation (inelastic hard spheres, exact DSMC)",
         "Conventions": "CF-1.8",
-        "units_convention": names.UNITS_CONVENTION + "; hard spheres: length as the "
-                                                     "diameters sigma_a, density n in 1/length^d",
+        "units_convention": names.HARD_SPHERE_UNITS_CONVENTION,
         "species_numbering": names.SPECIES_NUMBERING,
         "model": json.dumps(result.model.describe()),
         "settings": json.dumps(s.to_mapping()),

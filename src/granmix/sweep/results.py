@@ -270,7 +270,8 @@ def build_dataset(
     info = {
         "title": "granmix parameter sweep",
         "Conventions": "CF-1.8",
-        "units_convention": names.UNITS_CONVENTION,
+        "units_convention": (names.HARD_SPHERE_UNITS_CONVENTION if spec.kernel == "hard_spheres"
+                             else names.UNITS_CONVENTION),
         "species_numbering": names.SPECIES_NUMBERING,
         "sweep_hash": spec.digest(),
         "sweep_file": spec.text,
