@@ -142,12 +142,21 @@ def test_theory_driven_and_flags(tmp_path, capsys):
                                "species), got 3"),
     (["--diameters", "1,x"], "--diameters = '1,x': expected comma-separated numbers"),
     (["--contact-value", "0"], "contact_value = 0.0: must be > 0"),
-    (["--tau-c", "2"], "tau_c: not a parameter of the 'hard_spheres' kernel"),
+    (["--tau-c", "2"], "--tau-c 2: not a parameter of the 'hard_spheres' kernel"),
     (["--exact"], "--exact: the hard-sphere theory has no moment hierarchy"),
     (["--particles", "100"], "--particles: the hard-sphere theory has no moment hierarchy"),
+    # flags that lack what the config has, named as given (not as a missing [section] key)
+    (["--noise", "1"], "--noise 1: the config has no [bath] (free cooling); give --friction"),
+    (["--masses", "1,2,3"], "--masses 1,2,3: 3 species, but the config's fractions are for 2"),
 ])
 def test_bad_input_is_one_line_exit_2(mixture, capsys, argv, expected):
     one_line_error(capsys, main(["theory", str(mixture), *argv]), expected)
+
+
+@pytest.mark.parametrize("flag", ["--density", "--diameters", "--contact-value"])
+def test_a_hard_sphere_flag_on_the_maxwell_kernel_is_named_as_given(capsys, flag):
+    one_line_error(capsys, main(["theory", flag, "1"]),
+                   f"{flag}: not a parameter of the 'maxwell' kernel; give --kernel hard_spheres")
 
 
 def test_a_wrong_kernel_in_the_file_is_one_line(tmp_path, capsys):

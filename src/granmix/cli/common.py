@@ -133,6 +133,12 @@ def with_flags(base: dict[str, Any], args: argparse.Namespace) -> dict[str, Any]
     overrides: dict[str, dict[str, Any]] = {"mixture": {}, "bath": {}, "collisions": {}}
     if args.masses is not None:
         masses = _numbers(args.masses, "masses")
+        fractions = base.get("mixture", {}).get("fractions")
+        if (args.fractions is None and len(masses) > 1 and isinstance(fractions, list)
+                and len(fractions) != len(masses)):
+            raise ParameterError(
+                f"--masses {args.masses}: {len(masses)} species, but the config's fractions "
+                f"are for {len(fractions)}; give --fractions too")
         overrides["mixture"]["masses"] = masses
         _fit_species_count(base, len(masses))
     if args.fractions is not None:
@@ -147,6 +153,12 @@ def with_flags(base: dict[str, Any], args: argparse.Namespace) -> dict[str, Any]
             f"--friction {args.friction:g}: the config has no [bath] (free cooling); "
             "give --noise or --bath-temperature too"
         )
+    if "bath" not in base and args.friction is None and (
+            args.noise is not None or args.bath_temperature is not None):
+        flag = (f"--noise {args.noise:g}" if args.noise is not None
+                else f"--bath-temperature {args.bath_temperature:g}")
+        raise ParameterError(f"{flag}: the config has no [bath] (free cooling); give "
+                             "--friction too (0 for white noise)")
     if args.friction is not None:
         overrides["bath"]["friction"] = args.friction
     if args.noise is not None or args.bath_temperature is not None:
@@ -197,6 +209,19 @@ def _kernel_flags(base: dict[str, Any], args: argparse.Namespace,
     for name in ("density", "contact_value"):
         if getattr(args, name, None) is not None:
             overrides["collisions"][name] = getattr(args, name)
+    # a flag of the other kernel is named as the user gave it (the config's check would
+    # name it as a [section] key)
+    final = kernel if kernel is not None else base.get("collisions", {}).get("kernel", "maxwell")
+    if final == "hard_spheres" and args.tau_c is not None:
+        raise ParameterError(f"--tau-c {args.tau_c:g}: not a parameter of the 'hard_spheres' "
+                             "kernel (its rate follows from --density and --diameters); "
+                             "leave it out")
+    if final != "hard_spheres":
+        for flag, name in (("--diameters", "diameters"), ("--density", "density"),
+                           ("--contact-value", "contact_value")):
+            if getattr(args, name, None) is not None:
+                raise ParameterError(f"{flag}: not a parameter of the {final!r} kernel; give "
+                                     "--kernel hard_spheres (or set it in the config)")
 
 
 def _fit_species_count(base: dict[str, Any], n_species: int) -> None:
