@@ -221,6 +221,17 @@ def test_plot_draws_a_hard_sphere_sweep_and_a_hard_sphere_run(tmp_path, capsys):
     png = tmp_path / "run.png"
     assert main(["plot", str(run), "--out", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    # the drawn bins hold 5 counts or more: bins of one count, whose error bars reach down to
+    # zero, stretched the log axis over some 20 decades
+    import xarray as xr
+
+    from granmix.cli.plot_run import hard_sphere_distribution_data
+
+    ds = xr.load_dataset(run, engine="h5netcdf")
+    counts = ds.histogram_speed_count.values
+    assert np.any((counts > 0) & (counts < 5))  # there are such bins to leave out
+    for points in hard_sphere_distribution_data(ds)["points"]:
+        assert len(points["y"]) > 5 and points["counts"].min() >= 5
     capsys.readouterr()
     one_line_error(capsys, main(["plot", str(run), "--sonine-orders", "2",
                                  "--out", str(tmp_path / "r2.png")]),

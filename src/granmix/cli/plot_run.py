@@ -177,7 +177,8 @@ def hard_sphere_distribution_data(dataset) -> dict:
 
     Per species the measured density of :math:`|\mathbf c|` (``histogram_speed``; d = 1:
     of :math:`|c|`, the two sides of ``histogram_c`` folded), neighbouring bins merged to
-    at most :data:`DRAWN_BINS`, with batch-means errors (Poisson in earlier files), beside
+    at most :data:`DRAWN_BINS`, those of 5 counts or more (``counts`` of each point), with
+    batch-means errors (Poisson in earlier files), beside
     the Maxwellian :math:`\frac{2}{\Gamma(d/2)}s^{d-1}e^{-s^2}` and the first Sonine
     approximation, that density times :math:`1 + a_2 S_2(s^2)`, :math:`S_2(x) = x^2/2 - (d+2)x/2 + d(d+2)/8`,
     with the theory's :math:`a_2`, both at the run's measured :math:`T_a`
@@ -227,7 +228,10 @@ def hard_sphere_distribution_data(dataset) -> dict:
             counts[a], scale, starts, last,
             batch_counts[:, a] if batched else None,
             dataset["histogram_batch_snapshots"].values if batched else None)
-        keep = y > 0  # a merged bin with counts (the scale is positive)
+        # a merged bin of at least 5 counts: a bin of one or two has an error bar as large
+        # as its value, whose lower end would stretch the log axis over tens of decades
+        merged_counts = np.add.reduceat(counts[a][:last], starts)
+        keep = merged_counts >= 5
         t = float(dataset["temperature"].values[a])
         rho = float(dataset["c_scale"].values[a]) / np.sqrt(2 * t / float(model.masses[a]))
         # over the drawn bins: the log axis then spans the measured range, not the zero at 0
@@ -246,7 +250,8 @@ def hard_sphere_distribution_data(dataset) -> dict:
                           "label": f"first Sonine approximation{suffix}",
                           "color": color, "linestyle": "--", "key": f"species {a + 1}"})
         points.append({"x": x[keep], "y": y[keep], "error": error[keep], "color": color,
-                       "key": f"species {a + 1}", "label": f"DSMC{suffix}"})
+                       "key": f"species {a + 1}", "label": f"DSMC{suffix}",
+                       "counts": merged_counts[keep]})
     return {"x_label": r"scaled speed $|\mathbf{c}| = |\mathbf{v}|/\sqrt{2T_a/m_a}$",
             "y_label": r"density of $|\mathbf{c}|$", "lines": lines, "points": points,
             "y_log": True}
