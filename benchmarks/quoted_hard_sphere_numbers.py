@@ -25,7 +25,8 @@ import numpy as np
 
 from granmix import Model
 from granmix.simulation.hard_spheres import HardSphereSettings, simulate_hard_spheres
-from granmix.theory.hard_spheres import (hcs_cooling_rate, maxwellian_temperature_ratio,
+from granmix.theory.hard_spheres import (collision_frequencies, hcs_cooling_rate,
+                                         maxwellian_temperature_ratio,
                                          maxwellian_temperatures, sonine_a2, sonine_mixture_a2,
                                          sonine_temperature_ratio, sonine_temperatures)
 
@@ -220,6 +221,29 @@ def forced_violations():
     print(f"violation rate {result.violation_rate:.3f} (the test needs 0 < it < 0.2)")
 
 
+def lower_dimensions():
+    header("one species, r = 0.9, d = 1 and 2, LONG in 20 batches (of 20 collisions per "
+           "particle: d = 2 in white noise relaxes over 12), seed 1 (README table, rows d = 1, 2)")
+    for d in (1, 2):
+        for label, bath in (("HCS", {}), ("white noise", dict(noise=1.0))):
+            model = unit(0.9, d, **bath)
+            result = simulate_hard_spheres(model, settings(**{**LONG, "batches": 20}, seed=1))
+            a2, a2e = float(result.sonine_a2[0][0]), float(result.sonine_a2[1][0])
+            line = (f"d = {d}, {label}: a_2 = {a2:.4f} +- {a2e:.4f} against the first Sonine "
+                    f"{sonine_a2(model):.4f}")
+            if not bath:
+                z, ze = result.cooling_per_collision
+                theory = (hcs_cooling_rate(model, 1.0)
+                          / (float(collision_frequencies(model, [1.0])[0, 0])
+                             * (1 - sonine_a2(model) / 16)))
+                line += f"; zeta / nu = {z:.5f} +- {ze:.5f} against {theory:.5f}"
+            else:
+                t, te = result.temperatures[0][0], result.temperatures[1][0]
+                line += (f"; T = {t:.5f} +- {te:.5f} against {sonine_temperatures(model)[0]:.5f}"
+                         f" (Maxwellian {maxwellian_temperatures(model)[0]:.5f})")
+            print(line)
+
+
 def relaxing_and_finite_n():
     header("what the run warns of (README 'A run warns where ...'; "
            "test_a_run_warns_where_it_did_not_measure_a_stationary_state)")
@@ -249,7 +273,7 @@ def relaxing_and_finite_n():
 
 BLOCKS = (readme_python_example, one_species_hcs, binary_hcs_pins, white_noise_one_species,
           mixture_hcs_seeds, driven_mixture_seeds, elastic_mixture_seeds, forced_violations,
-          relaxing_and_finite_n)
+          relaxing_and_finite_n, lower_dimensions)
 
 
 def main() -> None:
