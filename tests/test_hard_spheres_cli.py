@@ -153,6 +153,14 @@ def test_bad_input_is_one_line_exit_2(mixture, capsys, argv, expected):
     one_line_error(capsys, main(["theory", str(mixture), *argv]), expected)
 
 
+def test_a_run_file_plot_refuses_the_sweep_flags(tmp_path, mixture, capsys):
+    run = tmp_path / "run.nc"
+    assert main(["simulate", str(mixture), "--out", str(run), "--quiet"]) == 0
+    capsys.readouterr()
+    one_line_error(capsys, main(["plot", str(run), "--x", "r", "--out", str(tmp_path / "p.png")]),
+                   "--x: a run file")
+
+
 @pytest.mark.parametrize("flag", ["--density", "--diameters", "--contact-value"])
 def test_a_hard_sphere_flag_on_the_maxwell_kernel_is_named_as_given(capsys, flag):
     one_line_error(capsys, main(["theory", flag, "1"]),

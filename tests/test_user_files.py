@@ -128,7 +128,8 @@ def test_one_species_from_masses_alone(capsys):
 
 def test_three_species_from_masses_alone_ask_for_fractions(capsys):
     assert main(["theory", "--masses", "1,2,3"]) == 2
-    assert "fractions is missing" in capsys.readouterr().err
+    assert ("--masses 1,2,3: 3 species, but the config's fractions are for 2; give --fractions"
+            in capsys.readouterr().err)
 
 
 # --------------------------------------------------------------------------

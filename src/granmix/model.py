@@ -153,7 +153,8 @@ def _sequence(name: str, value: Any, length: int | None = None) -> tuple:
             ) from None
     if length is not None and len(value) != length:
         raise ParameterError(
-            f"{name} = {list(value)!r}: expected {length} entries (one per species), "
+            f"{name} = {list(value)!r}: expected {length} "
+            f"{'entry' if length == 1 else 'entries'} (one per species), "
             f"got {len(value)}"
         )
     return tuple(value)

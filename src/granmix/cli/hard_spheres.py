@@ -482,7 +482,8 @@ def _drive_and_write(args, received, run, out, checkpoint, partial) -> int:
             except Exception as error:  # the checkpoint holds it all the same
                 saved = f"; the partial result was not written ({one_line(error)})"
         elif partial is not None:
-            saved = " (fewer than two snapshots: nothing measured yet)"
+            saved = (" (still equilibrating: nothing measured yet)" if run.phase == "equilibrate"
+                     else " (fewer than two snapshots: nothing measured yet)")
         where = (f"at {run.progress:.6g} of {run.total:.6g} collisions per particle")
         if stop.checkpoint is None:
             print(f"granmix: {name} {where}: stopped, nothing saved (no --out, no "

@@ -267,6 +267,10 @@ def run_plot(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as error:
         raise ParameterError(f"{path}: not a readable NetCDF sweep ({error})") from None
     if dataset.attrs.get("title") != "granmix parameter sweep":
+        for flag in ("x", "y", "hue", "sel"):
+            if getattr(args, flag, None):
+                raise ParameterError(f"--{flag}: a run file ({path}) is drawn against its "
+                                     "theory as it is; --x, --y, --hue and --sel are for sweeps")
         if dataset.attrs.get("kernel") == "hard_spheres" and "moment" in dataset:
             return _plot_hard_sphere_run(dataset, args, out, kind)
         if "model" in dataset.attrs and "histogram_v" in dataset:
