@@ -161,6 +161,14 @@ def test_a_run_file_plot_refuses_the_sweep_flags(tmp_path, mixture, capsys):
                    "--x: a run file")
 
 
+def test_a_theory_section_in_a_hard_sphere_config_is_refused(tmp_path, capsys):
+    """As --order and --exact are (it was ignored)."""
+    path = tmp_path / "spheres.toml"
+    path.write_text(MIXTURE + "[theory]\norder = 4\n")
+    one_line_error(capsys, main(["theory", str(path)]),
+                   "[theory] order: the hard-sphere theory has no moment hierarchy")
+
+
 @pytest.mark.parametrize("flag", ["--density", "--diameters", "--contact-value"])
 def test_a_hard_sphere_flag_on_the_maxwell_kernel_is_named_as_given(capsys, flag):
     one_line_error(capsys, main(["theory", flag, "1"]),

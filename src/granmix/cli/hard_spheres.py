@@ -219,8 +219,10 @@ def theory_table(summary: dict[str, Any]) -> str:
 
 def run_theory(args, config, model) -> int:
     """``granmix theory`` for a hard-sphere model."""
+    section = config.get("theory", {})
     for flag, given in (("--exact", args.exact), ("--particles", args.particles is not None),
-                        ("--order", args.order is not None)):
+                        ("--order", args.order is not None),
+                        *((f"[theory] {key}", True) for key in section)):
         if given:
             raise ParameterError(
                 f"{flag}: the hard-sphere theory has no moment hierarchy to solve (it is "
