@@ -619,7 +619,9 @@ class HardSphereSettings:
         Collisions per particle before measuring, and while measuring.
     sample_every : float
         Collisions per particle between two snapshots (the chunk; the bounds
-        are refreshed, and a cooling gas rescaled, at every snapshot).
+        are refreshed, and a cooling gas rescaled, at every snapshot). A driven gas's
+        snapshots are ``sample_every / nu`` apart in time, nu its collision rate over the
+        equilibration's last quarter, so that they sample it at equal times.
     batches : int
         Batch means (errors by the delete-one-batch jackknife).
     seed : int
