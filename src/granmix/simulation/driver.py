@@ -825,17 +825,23 @@ class Run:
         the buffers included: they belong to its windows)."""
         b = self.histogram_batches_done
         for rep in self.replicas:
-            source = rep
-            if rep.fill[:self.n_species].any():
-                source = SimpleNamespace(**{name: getattr(rep, name).copy() for name in (
-                    "buffer", "fill", "sums", "counts", *_Replica.histogram_names)
-                    if hasattr(rep, name)})
-                self._flush(source)
-            for name in _Replica.histogram_names:
-                if hasattr(rep, name):
-                    batches = getattr(rep, f"{name}_batches")
-                    batches[b] = getattr(source, name) - batches[:b].sum(axis=0)
+            histograms = [name for name in _Replica.histogram_names if hasattr(rep, name)]
+            source = self._recorded(rep, ("buffer", "fill", "sums", "counts", *histograms))
+            for name in histograms:
+                batches = getattr(rep, f"{name}_batches")
+                batches[b] = getattr(source, name) - batches[:b].sum(axis=0)
         self.histogram_batches_done = b + 1
+
+    def _recorded(self, rep: _Replica, names=None):
+        """``rep`` itself, or, where samples wait in its buffers, a copy of its arrays
+        ``names`` (default all) with them recorded: what its sums and histograms hold once
+        the buffers are flushed, the run itself unchanged."""
+        if not rep.fill[:self.n_species].any():
+            return rep
+        copy = SimpleNamespace(**{name: getattr(rep, name).copy()
+                                  for name in (names or rep.names)})
+        self._flush(copy)
+        return copy
 
     def _paper_kernel(self, rep: _Replica, steps: int, measure: bool, first: int) -> None:
         """``steps`` steps, the first being step ``first + 1`` of the current phase."""
@@ -984,17 +990,8 @@ class Run:
         None before the first measurement window is complete."""
         if self.windows_done < 1:
             return None
-        if any(rep.fill[:self.n_species].any() for rep in self.replicas):
-            # an unfinished run: record the buffered samples in copies
-            copies = []
-            for rep in self.replicas:
-                copy = _Replica(**{name: getattr(rep, name).copy() for name in rep.names})
-                self._flush(copy)
-                copies.append(copy)
-            replicas = copies
-        else:
-            replicas = self.replicas
-        return run_file.run_dataset(self, replicas)
+        # an unfinished run: the buffered samples recorded in copies
+        return run_file.run_dataset(self, [self._recorded(rep) for rep in self.replicas])
 
 
 # --------------------------------------------------------------------------
